@@ -46,6 +46,11 @@ class Motion(ABC):
         """Direction of travel (rad) at t, or None when the obstacle has never moved."""
         return None
 
+    @property
+    def still_after(self) -> float:
+        """Time (s) from which the obstacle no longer moves (inf if it never stops)."""
+        return 0.0
+
 
 @dataclass(frozen=True)
 class Static(Motion):
@@ -67,6 +72,10 @@ class ConstantVelocity(Motion):
     def heading(self, t):
         vx, vy = self.velocity
         return float(np.arctan2(vy, vx)) if (vx or vy) else None
+
+    @property
+    def still_after(self):
+        return np.inf if any(self.velocity) else 0.0
 
 
 @dataclass(frozen=True)
@@ -90,6 +99,10 @@ class Waypoints(Motion):
         (t0, x0, y0), (t1, x1, y1) = pts[i], pts[i + 1]
         v = np.array([x1 - x0, y1 - y0]) / (t1 - t0)
         return np.array([x0, y0]) + v * (t - t0), v, np.zeros(2)
+
+    @property
+    def still_after(self):
+        return float(self.points[-1][0])
 
     def heading(self, t):
         pts = np.asarray(self.points, dtype=float)
@@ -151,6 +164,10 @@ class ObstacleField:
 
     def __len__(self) -> int:
         return len(self.obstacles)
+
+    def moving_until(self) -> float:
+        """Time (s) after which no obstacle moves (inf if one never stops)."""
+        return max((o.motion.still_after for o in self.obstacles), default=0.0)
 
     def states(self, t: float) -> ObstacleStates:
         if self._cache is not None and self._cache[0] == t:

@@ -12,16 +12,18 @@ import os
 import platform
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
-from c3bf_mj.barriers import CollisionCone, Rows, SpeedLimits
+from c3bf_mj.barriers import BrakingBackup, CollisionCone, Rows, SpeedLimits
 from c3bf_mj.controllers import CubicPath, Stanley, VelocityP
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import C3BFError, StateError
+from c3bf_mj.evasion import Evasion
+from c3bf_mj.oracle import judge_contact
 from c3bf_mj.metrics import classify_behavior, quantiles_us
 from c3bf_mj.plants import KinematicPlant, Plant
 from c3bf_mj.robots import RobotSpec, load_robot
@@ -99,10 +101,21 @@ def obstacle_barrier(scn: Scenario, spec: RobotSpec):
     """The barrier that turns obstacles into rows for ``filter.type`` (C3BF values for ``none``)."""
     f = scn.filter
     if f.type in ("c3bf", "none"):
-        return CollisionCone(spec.robot_radius, f.margin, f.gamma)
+        inside = "brake" if f.type == "c3bf" and f.backup == "braking" else "hold"
+        return CollisionCone(spec.robot_radius, f.margin, f.gamma, inside=inside)
     from c3bf_mj.barriers import baselines
 
     return baselines.make(f, spec)
+
+
+def backup_barrier(scn: Scenario, spec: RobotSpec, model: ControlModel) -> BrakingBackup | None:
+    """The braking backup of ``filter.backup: braking`` (None for ``none`` and for filter ``none``)."""
+    f = scn.filter
+    if f.type == "none" or f.backup == "none":
+        return None
+    v = spec.footprint.vertices
+    return BrakingBackup((v.min(axis=0), v.max(axis=0)), spec.footprint.radius, model.braking_deceleration,
+                         f.margin, f.backup_gamma, reaction=1.0 / scn.control_hz)
 
 
 def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> RunResult:
@@ -121,9 +134,12 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
     controller = make_controller(scn, model)
     estimate = Estimator(scn, model)
     barrier = obstacle_barrier(scn, spec)
+    backup = backup_barrier(scn, spec, model)
+    evade = Evasion(spec, model, field, scn.filter.margin, 1.0 / scn.control_hz) if backup else None
     speed_rows = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma)
     filtered = scn.filter.type != "none"
-    qp = SafetyFilter(model.u_min, model.u_max, len(field) + 2 * len(spec.speed_limits()), scn.filter.infeasible)
+    max_rows = len(field) * (2 if backup else 1) + 2 * len(spec.speed_limits())
+    qp = SafetyFilter(model.u_min, model.u_max, max_rows, scn.filter.infeasible)
 
     dt, ticks, k = 1.0 / scn.control_hz, scn.ticks, len(field)
     tr = Trace.allocate(ticks, model.n, model.m, k, spec.qpos0.size)
@@ -150,9 +166,16 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
             if filtered:
                 rows = [speed_rows.rows(model, x_hat, t)]
                 if k and sensed.any():
-                    rows.append(barrier.rows_from_gradient(
-                        model, x_hat, h[sensed], dh_dx[sensed], dh_dt[sensed], barrier.gamma, inside[sensed]))
-                res = qp.solve(u_ref, Rows.stack(rows, model.m), model.brake_input(x_hat, dt))
+                    near = obs.subset(sensed)
+                    rows.append(barrier.rows(model, x_hat, t, near))
+                    if backup is not None:
+                        rows.append(backup.rows(model, x_hat, t, near))
+                stacked = Rows.stack(rows, model.m)
+                res = qp.solve(u_ref, stacked, model.brake_input(x_hat, dt))
+                if evade is not None and res.active and _backup_broken(stacked, res.u):
+                    move = evade(x_hat, t, near, sensed)
+                    if move is not None:
+                        res = replace(res, u=move[0], status="evasion")
             else:
                 res = FilterResult(model.clip(u_ref), False, "inactive", 0.0, 0.0)
             tr.filter_us[i] = (time.perf_counter() - t0) * 1e6
@@ -183,6 +206,12 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
         summary["reason"] = _reason(error, tr)
     sink.finish(tr, summary)
     return RunResult(scn, tr, summary, error)
+
+
+def _backup_broken(rows: Rows, u: np.ndarray) -> bool:
+    """Whether u violates a braking-backup row (level 1)."""
+    b = rows.level == 1
+    return bool(b.any() and np.min(rows.slack_at(u)[b]) < -1e-9)
 
 
 def _reason(exc: BaseException, tr: Trace) -> str:
@@ -220,7 +249,8 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
         field.radius,
         np.array([o.is_static for o in field.obstacles], dtype=bool),
     )
-    infeasible = np.isin(tr.status, [STATUS_CODES[s] for s in ("slack", "brake", "failed")])
+    infeasible = np.isin(tr.status, [STATUS_CODES[s] for s in ("slack", "brake", "failed", "evasion")])
+    verdict = judge_contact(spec, model, tr, field, scn.control_hz)
     return {
         "scenario": scn.name,
         "robot": scn.robot,
@@ -233,6 +263,8 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
         "contacts": int(tr.contact_steps.sum()),
         "min_clearance": _round(tr.clearance.min()) if tr.clearance.size else None,
         "min_h": _round(sensed_h.min()) if sensed_h.size else None,
+        "contact_avoidable": None if verdict is None else verdict.avoidable,
+        "first_contact": None if verdict is None else verdict.first.as_dict(),
         "margin_breaches": int(tr.inside.any(axis=1).sum()) if tr.inside.size else 0,
         "filter_active_fraction": _round(tr.active.mean()) if tr.active.size else 0.0,
         "infeasible_steps": int(infeasible.sum()),

@@ -30,7 +30,7 @@ INFEASIBLE_POLICIES = ("slack", "brake")
 @dataclass(frozen=True)
 class FilterResult:
     """u (m,) the safe input; active: the QP had to change clip(u_ref);
-    status: 'inactive' | 'solved' | 'slack' | 'brake' | 'failed';
+    status: 'inactive' | 'solved' | 'slack' | 'brake' | 'failed' | 'evasion';
     slack: largest row relaxation (0 unless infeasible); solve_us: wall time (µs)."""
 
     u: np.ndarray
@@ -41,10 +41,11 @@ class FilterResult:
 
     @property
     def infeasible(self) -> bool:
-        return self.status in ("slack", "brake", "failed")
+        return self.status in ("slack", "brake", "failed", "evasion")
 
 
-STATUS_CODES = {"inactive": 0, "solved": 1, "slack": 2, "brake": 3, "failed": 4}
+#: "evasion": the braking backup could not be met and a verified turning manoeuvre replaced u (runner)
+STATUS_CODES = {"inactive": 0, "solved": 1, "slack": 2, "brake": 3, "failed": 4, "evasion": 5}
 
 
 class SafetyFilter:
@@ -127,16 +128,12 @@ class SafetyFilter:
             return FilterResult(u, True, "solved", 0.0, _us(t0))
 
         if self._soft is not None:
-            G, h_l = self._padded(rows, self.m + self.max_rows)
-            self._soft.update(c=np.concatenate([-u_ref, np.zeros(self.max_rows)]), G=G, h_l=h_l)
-            if self._soft.solve() == piqp.PIQP_SOLVED:
-                z = self._soft.result.x
-                s = np.maximum(z[self.m : self.m + rows.count], 0.0)
+            relaxed = self._relax(u_ref, rows)
+            if relaxed is not None:
                 # the exact filter on the minimally relaxed rows (keeps symmetry and precision)
-                relaxed = Rows(rows.h, rows.lf + s + 1e-9, rows.lg, rows.gamma, rows.inside)
                 u = self._solve_hard(u_ref, relaxed)
                 if u is None:
-                    u = np.clip(z[: self.m], self.u_min, self.u_max)
+                    u = self._soft_u
                 slack = float(max(0.0, -np.min(rows.slack_at(u))))
                 return FilterResult(u, True, "slack", slack, _us(t0))
         if u_brake is not None:
@@ -145,6 +142,36 @@ class SafetyFilter:
             return FilterResult(u, True, "brake" if self.infeasible == "brake" else "failed", slack, _us(t0))
         slack = float(max(0.0, -np.min(rows.slack_at(u0))))
         return FilterResult(u0, True, "failed", slack, _us(t0))
+
+    def _relax(self, u_ref: np.ndarray, rows: Rows) -> Rows | None:
+        """The rows relaxed by the least squared slack, level by level from the highest.
+
+        Level L's rows are relaxed with every higher level's (already relaxed)
+        rows held hard and the lower levels left out, so a cone row (level 0) is
+        given up before a braking-backup row (level 1) is. None if PIQP fails.
+        """
+        shift = np.zeros(rows.count)
+        held = np.zeros(rows.count, dtype=bool)
+        levels = sorted(set(rows.level.tolist()), reverse=True)
+        for level in levels:
+            cur = rows.level == level
+            part = rows.select(held | cur)
+            soft = cur[held | cur]
+            shifted = Rows(part.h, part.lf + shift[held | cur], part.lg, part.gamma, part.inside, part.level)
+            G, h_l = self._padded(shifted, self.m + self.max_rows)
+            G[np.flatnonzero(~soft), self.m + np.flatnonzero(~soft)] = 0.0  # held rows get no slack
+            self._soft.update(c=np.concatenate([-u_ref, np.zeros(self.max_rows)]), G=G, h_l=h_l)
+            if self._soft.solve() != piqp.PIQP_SOLVED:
+                return None
+            z = self._soft.result.x
+            s = np.zeros(part.count)
+            s[soft] = np.maximum(z[self.m : self.m + part.count][soft], 0.0)
+            if level != levels[-1]:  # held hard in the next stage: leave room for PIQP's tolerance
+                s[soft & (s > 0.0)] += 1e-7
+            shift[held | cur] += s
+            held |= cur
+        self._soft_u = np.clip(z[: self.m], self.u_min, self.u_max)
+        return Rows(rows.h, rows.lf + shift + 1e-9, rows.lg, rows.gamma, rows.inside, rows.level)
 
     def _solve_hard(self, u_ref: np.ndarray, rows: Rows) -> np.ndarray | None:
         """The polished optimum of the hard QP, or None when PIQP does not solve it."""

@@ -70,6 +70,10 @@ class FilterSpec(Section):
     margin: NonNegative = 0.05
     infeasible: Literal["slack", "brake"] = "slack"
     speed_gamma: Positive = 5.0
+    #: braking: braking-distance rows (relaxed last) + the closing-speed row inside the cone's circle;
+    #: none: the paper's pure CBF (the cone row with the square root held inside the circle)
+    backup: Literal["braking", "none"] = "braking"
+    backup_gamma: Positive = 5.0  # 1/s, gain of the braking-distance rows
 
 
 class CircleShape(Section):

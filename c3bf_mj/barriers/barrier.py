@@ -21,7 +21,10 @@ class Rows:
 
     h (k,) barrier values; lf (k,) ``dh/dx f + dh/dt``; lg (k, m) ``dh/dx g``;
     gamma (k,) class-K gains (1/s); inside (k,) True where the barrier's
-    geometry is violated (the state is inside the obstacle's circle).
+    geometry is violated (the state is inside the obstacle's circle); level
+    (k,) int, the order in which rows are relaxed when rows and bounds
+    conflict: level 0 first (the collision cones), level 1 only if even the
+    level-1 rows alone are infeasible (braking backup, speed limits).
     """
 
     h: np.ndarray
@@ -29,6 +32,11 @@ class Rows:
     lg: np.ndarray
     gamma: np.ndarray
     inside: np.ndarray
+    level: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.level is None:
+            object.__setattr__(self, "level", np.zeros(self.h.shape[0], dtype=np.int8))
 
     @property
     def count(self) -> int:
@@ -59,7 +67,15 @@ class Rows:
             np.vstack([p.lg for p in parts]),
             np.concatenate([p.gamma for p in parts]),
             np.concatenate([p.inside for p in parts]),
+            np.concatenate([p.level for p in parts]),
         )
+
+    def select(self, mask: np.ndarray) -> "Rows":
+        """The rows where mask (k,) bool is True."""
+        return Rows(self.h[mask], self.lf[mask], self.lg[mask], self.gamma[mask], self.inside[mask], self.level[mask])
+
+    def at_level(self, level: int) -> "Rows":
+        return Rows(self.h, self.lf, self.lg, self.gamma, self.inside, np.full(self.count, level, dtype=np.int8))
 
 
 @dataclass(frozen=True)
@@ -79,6 +95,10 @@ class ObstacleStates:
     def count(self) -> int:
         return self.c.shape[0]
 
+    def subset(self, mask: np.ndarray) -> "ObstacleStates":
+        """The obstacles where mask (k,) bool is True."""
+        pick = lambda a: None if a is None else a[mask]  # noqa: E731
+        return ObstacleStates(self.c[mask], self.cd[mask], self.cdd[mask], self.radius[mask], pick(self.axes), pick(self.yaw))
 
 
 class Barrier(ABC):
@@ -89,13 +109,15 @@ class Barrier(ABC):
     """
 
     gamma: float
+    #: relaxation level of this barrier's rows (see ``Rows``)
+    level: int = 0
 
     def rows(self, model: ControlModel, x: np.ndarray, t: float, obstacles: ObstacleStates) -> Rows:
         """Rows at state x (n,) and time t (s), one per obstacle."""
         if obstacles is None or obstacles.count == 0:
             return Rows.empty(model.m)
         h, dh_dx, dh_dt, inside = self.value_and_gradient(model, x, t, obstacles)
-        return self.rows_from_gradient(model, x, h, dh_dx, dh_dt, self.gamma, inside)
+        return self.rows_from_gradient(model, x, h, dh_dx, dh_dt, self.gamma, inside, self.level)
 
     def value_and_gradient(
         self, model: ControlModel, x: np.ndarray, t: float, obstacles: ObstacleStates
@@ -104,7 +126,9 @@ class Barrier(ABC):
         raise NotImplementedError
 
     @staticmethod
-    def rows_from_gradient(model, x, h, dh_dx, dh_dt, gamma, inside) -> Rows:
+    def rows_from_gradient(model, x, h, dh_dx, dh_dt, gamma, inside, level: int = 0) -> Rows:
+        """Rows from h (k,), dh/dx (k, n), dh/dt (k,); gamma a float or (k,)."""
         lf = dh_dx @ model.f(x) + dh_dt
         lg = dh_dx @ model.g(x)
-        return Rows(h, lf, lg, np.full(h.shape, float(gamma)), inside)
+        gamma = np.broadcast_to(np.asarray(gamma, dtype=float), h.shape).copy()
+        return Rows(h, lf, lg, gamma, inside, np.full(h.shape, level, dtype=np.int8))

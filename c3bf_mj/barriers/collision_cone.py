@@ -9,6 +9,21 @@ Smoothing: ``|v|_eps = sqrt(|v|^2 + eps^2)`` (eps = ``velocity_eps`` m/s), so h 
 differentiable at v = 0. Inside the circle (``|p|^2 - r^2 < inside_eps^2``) the
 square root is held at ``inside_eps`` (its gradient term is dropped): h stays
 finite and the row is flagged ``inside``.
+
+Inside the circle every direction of v is in the cone, and the held root
+leaves ``h ~ <p, v>``, whose row only asks the closing speed to decay at rate
+gamma: the robot coasts about v/gamma further. With ``inside="brake"`` (the
+braking backup's companion) such a row is replaced by the closing-speed barrier
+
+    h_in = <p, v> / |p|          (m/s; minus the closing speed, >= 0 when not closing)
+
+with the gain ``inside_gamma`` (default 50/s, i.e. "now" at the control rate):
+``dh_in/dt >= -inside_gamma h_in`` asks more deceleration of the closing speed
+than the bounds give whenever the robot closes faster than a few cm/s, so the
+QP's slack stage relaxes it by the least amount, i.e. it removes the closing
+velocity as fast as the bounds allow (braking, or steering or reversing away),
+and once ``h_in >= 0`` it keeps the robot from closing again: tangential
+motion out of the circle stays free. ``inside="hold"`` is the paper's pure C3BF.
 """
 
 from __future__ import annotations
@@ -16,6 +31,9 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
+
+
+INSIDE_MODES = ("hold", "brake")
 
 
 class CollisionCone(Barrier):
@@ -32,7 +50,12 @@ class CollisionCone(Barrier):
         gamma: float,
         velocity_eps: float = 1e-3,
         inside_eps: float = 1e-3,
+        inside: str = "hold",
+        inside_gamma: float = 50.0,
     ):
+        if inside not in INSIDE_MODES:
+            raise ValueError(f"inside must be one of {INSIDE_MODES}, got {inside!r}")
+        self.inside, self.inside_gamma = inside, float(inside_gamma)
         self.robot_radius = float(robot_radius)
         self.margin = float(margin)
         self.gamma = float(gamma)
@@ -63,3 +86,35 @@ class CollisionCone(Barrier):
         dh_dx = -(dh_dp @ Jp) - (dh_dv @ Jv)
         dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
         return h, dh_dx, dh_dt, inside
+
+    def rows(self, model, x, t, obstacles):
+        rows = super().rows(model, x, t, obstacles)
+        if self.inside == "hold" or not rows.inside.any():
+            return rows
+        h, dh_dx, dh_dt = self.closing_speed(model, x, obstacles)
+        inner = self.rows_from_gradient(model, x, h, dh_dx, dh_dt, self.inside_gamma, rows.inside)
+        keep = ~rows.inside[:, None]
+        return type(rows)(
+            np.where(rows.inside, inner.h, rows.h),
+            np.where(rows.inside, inner.lf, rows.lf),
+            np.where(keep, rows.lg, inner.lg),
+            np.where(rows.inside, inner.gamma, rows.gamma),
+            rows.inside,
+            rows.level,
+        )
+
+    @staticmethod
+    def closing_speed(model, x, obstacles):
+        """h_in = <p, v>/|p| (k,) m/s, dh_in/dx (k, n), dh_in/dt (k,)."""
+        p_ref, Jp = model.reference_point(x)
+        v_ref, Jv = model.reference_velocity(x)
+        p = obstacles.c - p_ref
+        v = obstacles.cd - v_ref
+        norm = np.maximum(np.sqrt(np.einsum("ij,ij->i", p, p)), 1e-9)
+        pv = np.einsum("ij,ij->i", p, v)
+        h = pv / norm
+        dh_dp = v / norm[:, None] - (pv / norm**3)[:, None] * p
+        dh_dv = p / norm[:, None]
+        dh_dx = -(dh_dp @ Jp) - (dh_dv @ Jv)
+        dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
+        return h, dh_dx, dh_dt

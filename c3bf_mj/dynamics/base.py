@@ -19,6 +19,8 @@ class ControlModel(ABC):
     input_names: tuple[str, ...]
     #: index of the heading angle in x, or None (wrapped to [-pi, pi) by ``step``)
     theta_index: int | None = None
+    #: index of the yaw rate in x when it is a state (the unicycle), else None
+    yaw_rate_index: int | None = None
 
     def __init__(self, u_min: np.ndarray, u_max: np.ndarray):
         self.u_min = np.asarray(u_min, dtype=float)
@@ -50,6 +52,20 @@ class ControlModel(ABC):
     def reference_velocity(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Velocity the cone constrains, v (2,) m/s, and its Jacobian dv/dx (2, n)."""
 
+    def translational_velocity(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Velocity of the body frame's origin from the state alone, v (2,) m/s, and dv/dx (2, n)."""
+        return self.reference_velocity(x)
+
+    @property
+    def braking_deceleration(self) -> float:
+        """Deceleration (m/s^2) the input bounds give along any direction of travel."""
+        return float(min(-self.u_min[0], self.u_max[0]))
+
+    @property
+    def yaw_braking(self) -> float:
+        """Yaw deceleration (rad/s^2) the bounds give, for models whose yaw rate is a state."""
+        raise NotImplementedError(f"{type(self).__name__} has no yaw-rate state")
+
     @abstractmethod
     def speed(self, x: np.ndarray) -> float:
         """Signed forward speed (m/s) used for behaviour classification and limits."""
@@ -57,6 +73,12 @@ class ControlModel(ABC):
     @abstractmethod
     def brake_input(self, x: np.ndarray, dt: float) -> np.ndarray:
         """The input that slows the vehicle fastest within the bounds, (m,)."""
+
+    def turn_input(self, x: np.ndarray, dt: float, side: float) -> np.ndarray:
+        """Braking while turning at the bound to the left (side = +1) or right (-1), (m,)."""
+        u = self.brake_input(x, dt)
+        u[1] = self.u_max[1] if side > 0 else self.u_min[1]
+        return u
 
     def pose(self, x: np.ndarray) -> tuple[float, float, float]:
         """(x, y, theta) of the body frame; theta is 0 for models without heading."""

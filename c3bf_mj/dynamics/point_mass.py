@@ -41,11 +41,19 @@ class PointMass(ControlModel):
         J[0, 2] = J[1, 3] = 1.0
         return np.array([x[2], x[3]]), J
 
+    @property
+    def braking_deceleration(self):
+        return float(min(np.min(-self.u_min), np.min(self.u_max)))  # a box gives at least this along any direction
+
     def speed(self, x):
         return float(self._e @ x[2:4])
 
     def brake_input(self, x, dt):
         return self.clip(-x[2:4] / dt)
+
+    def turn_input(self, x, dt, side):
+        lateral = np.array([-self._e[1], self._e[0]]) * side
+        return self.clip(-x[2:4] / dt + lateral * float(np.max(self.u_max)) * 2.0)
 
     def pose(self, x):
         return float(x[0]), float(x[1]), self.heading

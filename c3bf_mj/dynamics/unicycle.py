@@ -17,6 +17,7 @@ class Unicycle(ControlModel):
     state_names = ("x", "y", "theta", "v", "omega")
     input_names = ("a", "alpha")
     theta_index = 2
+    yaw_rate_index = 4
 
     def __init__(self, l: float, u_min, u_max):
         super().__init__(u_min, u_max)
@@ -51,6 +52,15 @@ class Unicycle(ControlModel):
             ]
         )
         return vel, J
+
+    def translational_velocity(self, x):
+        th, v = x[2], x[3]
+        c, s = np.cos(th), np.sin(th)
+        return np.array([v * c, v * s]), np.array([[0.0, 0.0, -v * s, c, 0.0], [0.0, 0.0, v * c, s, 0.0]])
+
+    @property
+    def yaw_braking(self):
+        return float(min(-self.u_min[1], self.u_max[1]))
 
     def speed(self, x):
         return float(x[3])

@@ -1,0 +1,133 @@
+"""The braking backup: stopping stays possible before the real footprints touch.
+
+Per obstacle, with the robot's footprint a box ``[lo, hi]`` in its body frame
+grown by ``rho_r`` (a disc for the puck: lo = hi) and the obstacle its bounding
+circle of radius ``rho_o`` (exact for a circle, conservative for an ellipse):
+
+    d   = |c_b - clip(c_b, lo, hi)| - rho_o - rho_r - margin     (m)
+    s   = <n, v_t>                                              (m/s)
+    h_b = d - sigma(s) * (|v_t|_eps / (2 a_b) + tau)             (m)
+
+``c_b = R(theta)^T (c - p)`` is the obstacle centre in the body frame, ``n`` the
+unit normal from the footprint's closest point towards the obstacle, ``v_t`` the
+robot's translational velocity, ``a_b`` the deceleration the input bounds give,
+``tau`` one control period (the input is held for a tick) and
+``sigma(s) = (s + sqrt(s^2 + eps^2)) / 2`` a smooth ``max(s, 0)``.
+
+Why this distance: a robot braking at ``a_b`` along its velocity travels
+``|v|^2 / (2 a_b)``, of which ``s |v| / (2 a_b)`` is along n (s = |v| cos psi).
+So ``h_b >= 0`` says "braking now stops before contact", and the row
+``dh_b/dx (f + g u) + dh_b/dt + gamma h_b >= 0`` keeps it so: full braking
+gives ``dh_b/dt ~ 0`` at ``h_b = 0`` (exactly for a point heading straight at
+the obstacle). The obstacle's own velocity enters through ``dh_b/dt``
+(``d`` changes as it moves) but not through ``s``: a lead vehicle may stop at
+any time, and what the robot can guarantee is its own stop. An obstacle that
+drives into a stopped robot is not avoidable by braking (the run's outcome says
+``struck``).
+
+Gradients are exact (envelope theorem for ``d``; ``dn`` from the box's clipped
+axes), checked against finite differences in the tests. These rows are level 1:
+the QP relaxes the cone rows before it relaxes these.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
+
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])  # d/dtheta R(theta) = J R(theta)
+
+
+class BrakingBackup(Barrier):
+    """Braking-distance rows, one per obstacle (level 1).
+
+    ``box`` (lo (2,), hi (2,)) m and ``rho_r`` m: the footprint in the body
+    frame; ``decel`` m/s^2: the braking deceleration a_b; ``margin`` m: kept
+    between the footprints at rest; ``reaction`` s: tau; ``gamma`` 1/s.
+    """
+
+    level = 1
+
+    def __init__(self, box, rho_r: float, decel: float, margin: float, gamma: float, reaction: float,
+                 velocity_eps: float = 1e-3):
+        lo, hi = (np.asarray(b, dtype=float) for b in box)
+        if not (decel > 0 and gamma > 0 and reaction >= 0 and margin >= 0 and np.all(lo <= hi)):
+            raise ValueError(f"bad braking backup: box={box}, decel={decel}, gamma={gamma}, reaction={reaction}")
+        self.lo, self.hi, self.rho_r = lo, hi, float(rho_r)
+        self.decel, self.margin, self.gamma = float(decel), float(margin), float(gamma)
+        self.reaction, self.eps = float(reaction), float(velocity_eps)
+
+    def value_and_gradient(self, model, x, t, obstacles: ObstacleStates):
+        n_x = model.n
+        px, py, th = model.pose(x)
+        c_th, s_th = np.cos(th), np.sin(th)
+        R = np.array([[c_th, -s_th], [s_th, c_th]])
+        ti = model.theta_index
+        v_t, Jv = model.translational_velocity(x)  # (2,), (2, n)
+
+        rel = obstacles.c - np.array([px, py])  # (k, 2) world, c - p
+        cb = rel @ R  # (k, 2) body frame: R^T (c - p)
+        qb = np.clip(cb, self.lo, self.hi)
+        eb = cb - qb
+        rho = np.linalg.norm(eb, axis=1)
+        inside = rho <= 1e-12
+        # inside the box (contact already): the nearest face's outward normal and minus its depth
+        depth = np.minimum(cb - self.lo, self.hi - cb)  # (k, 2)
+        face = np.argmin(depth, axis=1)
+        sign = np.where(cb[np.arange(cb.shape[0]), face] - self.lo[face] < self.hi[face] - cb[np.arange(cb.shape[0]), face], -1.0, 1.0)
+        nb_in = np.zeros_like(cb)
+        nb_in[np.arange(cb.shape[0]), face] = sign
+        nb = np.where(inside[:, None], nb_in, eb / np.maximum(rho, 1e-300)[:, None])
+        gap = np.where(inside, -depth.min(axis=1), rho)
+        d = gap - obstacles.radius - self.rho_r - self.margin
+
+        n = nb @ R.T  # (k, 2) world
+        # dn_b/dc_b = (I - n_b n_b^T) D / rho, D = diag(clipped axes); zero inside the box
+        clipped = (np.abs(eb) > 0.0).astype(float)  # (k, 2)
+        inv_rho = np.where(inside, 0.0, 1.0 / np.maximum(rho, 1e-300))
+        Nb = (np.eye(2)[None] - nb[:, :, None] * nb[:, None, :]) * clipped[:, None, :] * inv_rho[:, None, None]
+        Nw = R @ Nb @ R.T  # (k, 2, 2): dn/dc; dn/dp = -Nw
+        dcb_dth = -(rel @ _J.T) @ R  # (k, 2): -R^T J (c - p)
+        dn_dth = n @ _J.T + (R @ (Nb @ dcb_dth[:, :, None]))[:, :, 0]  # J n + R Nb dcb/dth
+
+        s = n @ v_t
+        root = np.sqrt(s * s + self.eps**2)
+        sig, dsig = 0.5 * (s + root), 0.5 * (1.0 + s / root)
+        w = np.sqrt(v_t @ v_t + self.eps**2)
+        stop = w / (2.0 * self.decel) + self.reaction
+        h = d - sig * stop
+
+        # gradients with respect to c (k, 2), then x (k, n)
+        dd_dc = n
+        ds_dc = np.einsum("j,kji->ki", v_t, Nw)  # v_t^T dn/dc
+        dh_dc = dd_dc - (dsig * stop)[:, None] * ds_dc
+        dh_dx = np.zeros((obstacles.count, n_x))
+        dh_dx[:, 0:2] = -dh_dc  # d/dp = -d/dc for both d and n
+        if ti is not None:
+            dd_dth = -np.einsum("ki,ij,kj->k", n, _J, rel)  # -n^T J (c - p)
+            ds_dth = dn_dth @ v_t
+            dh_dx[:, ti] += dd_dth - dsig * stop * ds_dth
+        ds_dx_v = n @ Jv  # (k, n): n^T dv_t/dx
+        dw_dx = (v_t @ Jv) / w  # (n,)
+        dh_dx -= (dsig * stop)[:, None] * ds_dx_v + (sig / (2.0 * self.decel))[:, None] * dw_dx[None, :]
+        wi = model.yaw_rate_index
+        if wi is not None:  # the yaw rate is a state: a turning robot swings its corners on before it stops turning
+            om = x[wi]
+            Jr = rel @ _J.T  # (k, 2): J (c - p)
+            g_th = -np.einsum("ki,ki->k", n, Jr)  # dd/dtheta
+            dg_dc = -np.einsum("kji,kj->ki", Nw, Jr) + n @ _J.T  # (k, 2)
+            dg_dth = -np.einsum("ki,ki->k", dn_dth, Jr)
+            sr = -g_th * om
+            root_r = np.sqrt(sr * sr + self.eps**2)
+            sig_r, dsig_r = 0.5 * (sr + root_r), 0.5 * (1.0 + sr / root_r)
+            w_om = np.sqrt(om * om + self.eps**2)
+            stop_r = w_om / (2.0 * model.yaw_braking) + self.reaction
+            h = h - sig_r * stop_r
+            dhr_dc = (dsig_r * stop_r * -om)[:, None] * dg_dc
+            dh_dc = dh_dc - dhr_dc
+            dh_dx[:, 0:2] += dhr_dc
+            dh_dx[:, ti] -= dsig_r * stop_r * -om * dg_dth
+            dh_dx[:, wi] -= dsig_r * stop_r * -g_th + sig_r * (om / w_om) / (2.0 * model.yaw_braking)
+        dh_dt = np.einsum("ki,ki->k", dh_dc, obstacles.cd)
+        return h, dh_dx, dh_dt, inside

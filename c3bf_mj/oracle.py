@@ -1,0 +1,76 @@
+"""The avoidability oracle: could the robot still have avoided the contact it made?
+
+For a run with contact, ``judge_contact`` finds the first contact (the first
+instant whose physics steps saw a robot-obstacle penetration) and asks, from
+the robot's true states before it, whether an open-loop backup manoeuvre on the
+control model would have stayed clear of every obstacle along its known
+trajectory until the end of the run: braking at the input bound, or braking
+while turning at the bound to either side. Only states at which the contacted
+obstacle was already sensed count (the filter cannot react to what it has not
+seen). ``avoidable`` is True if any such state and manoeuvre keeps the
+footprint's clearance (``KinematicPlant.clearance``: the real footprint against
+the real shapes) above ``CLEAR`` for the whole horizon.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from c3bf_mj.dynamics import ControlModel
+from c3bf_mj.manoeuvres import NAMES, stays_clear
+from c3bf_mj.obstacles import ObstacleField
+from c3bf_mj.plants import KinematicPlant
+from c3bf_mj.robots import RobotSpec
+from c3bf_mj.trace import Trace
+
+CLEAR = 0.0  # m: a manoeuvre avoids contact if the clearance stays above this
+MAX_CANDIDATES = 25  # states tried, evenly spread from first sensing to first contact
+
+
+@dataclass(frozen=True)
+class FirstContact:
+    """t (s) of the first instant with contact, the obstacle's name, the robot's
+    signed forward speed (m/s) and the closing speed (m/s, > 0 when closing) just before."""
+
+    t: float
+    obstacle: str
+    robot_speed: float
+    closing_speed: float
+
+    def as_dict(self) -> dict:
+        return {"t": round(self.t, 6), "obstacle": self.obstacle,
+                "robot_speed": round(self.robot_speed, 6), "closing_speed": round(self.closing_speed, 6)}
+
+
+@dataclass(frozen=True)
+class ContactVerdict:
+    first: FirstContact
+    avoidable: bool
+    #: (instant, manoeuvre) that avoids it, or None
+    witness: tuple[int, str] | None
+
+
+def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: ObstacleField, control_hz: float) -> ContactVerdict | None:
+    """The verdict on the run's first contact, or None for a run without contact."""
+    hits = np.flatnonzero(tr.contact_steps > 0)
+    if hits.size == 0:
+        return None
+    ic = int(hits[0])
+    before = max(ic - 1, 0)
+    j = int(np.argmin(tr.clearance[ic])) if tr.clearance.shape[1] else 0
+    dt = 1.0 / control_hz
+    closing = float((tr.clearance[before, j] - tr.clearance[ic, j]) / dt) if ic > 0 else 0.0
+    first = FirstContact(float(tr.t[ic]), field.obstacles[j].name, float(model.speed(tr.x[before])), closing)
+    seen = np.flatnonzero(tr.sensed[:ic, j]) if ic > 0 else np.zeros(0, dtype=int)
+    if seen.size == 0:
+        return ContactVerdict(first, False, None)
+    picks = np.unique(np.linspace(seen[0], ic - 1, min(MAX_CANDIDATES, ic - seen[0])).round().astype(int))
+    clearance = KinematicPlant(model, tr.x[0], spec, field).clearance
+    limits, t_end, still = spec.speed_limits(), float(tr.t[-1]), field.moving_until()
+    for i in picks:
+        for name in NAMES:
+            if stays_clear(clearance, model, limits, name, tr.x[i], float(tr.t[i]), t_end, dt, still, CLEAR):
+                return ContactVerdict(first, True, (int(i), name))
+    return ContactVerdict(first, False, None)
