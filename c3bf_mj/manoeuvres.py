@@ -3,11 +3,13 @@
 The manoeuvres are braking at the input bound, and braking while turning at the
 bound to the left or to the right (``ControlModel.brake_input`` / ``turn_input``),
 with the robot's speed limits applied to the state. ``stays_clear`` rolls one
-out from (x, t) with RK4 at the control period and checks the clearance of the
-real footprint against the real obstacle shapes (``KinematicPlant.clearance``)
-at every step. Used by the avoidability oracle (against the obstacles' known
-trajectories) and by the filter's evasion (against their estimates extrapolated
-at constant velocity).
+out from (x, t) with RK4 at the control period and checks, at every step, the
+clearance of the robot's real footprint (its box, or the puck's disc) against
+each obstacle's bounding circle (exact for a circle, conservative for an
+ellipse); ``exact`` (optional) re-checks the steps that fail against the real
+shapes. Used by the avoidability oracle (against the obstacles' known
+trajectories) and by the filter's evasion (against their estimates
+extrapolated at constant velocity).
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.dynamics import ControlModel
+from c3bf_mj.obstacles import ObstacleField
+from c3bf_mj.robots import RobotSpec
 
 NAMES = ("brake", "brake_left", "brake_right")
 REST = 1e-3  # m/s (and rad/s): at rest
@@ -27,20 +31,50 @@ def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) ->
     return model.turn_input(x, dt, +1.0 if name == "brake_left" else -1.0)
 
 
-def stays_clear(clearance, model: ControlModel, limits: dict, name: str, x: np.ndarray, t: float,
-                t_end: float, dt: float, still_after: float, clear: float = 0.0) -> bool:
-    """Whether manoeuvre ``name`` from state x (n,) at t (s) keeps ``clearance(x, t)`` (k,) above
-    ``clear`` (m) until t_end (s), or until the robot is at rest and no obstacle moves (after
-    ``still_after`` s). ``limits``: state index -> (lo, hi) speed limits."""
+def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: float, t_end: float, dt: float,
+            still_after: float) -> tuple[np.ndarray, np.ndarray]:
+    """States (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start, until
+    t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s)."""
     x = np.array(x, dtype=float)
+    xs, ts = [], []
     while t < t_end - 1e-9:
         x = model.step(x, manoeuvre_input(model, name, x, dt), dt)
         for idx, (lo, hi) in limits.items():
             x[idx] = min(max(x[idx], lo), hi)
         t += dt
-        d = clearance(x, t)
-        if d.size and d.min() <= clear:
-            return False
+        xs.append(x)
+        ts.append(t)
         if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
-            return True
-    return True
+            break
+    return np.array(xs).reshape(-1, model.n), np.array(ts)
+
+
+def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, centres: np.ndarray,
+                        radii: np.ndarray) -> np.ndarray:
+    """Signed clearance (T, k) m from the footprint at states X (T, n) to circles of
+    ``radii`` (k,) m centred at ``centres`` (T, k, 2)."""
+    fp = spec.footprint
+    lo, hi = fp.vertices.min(axis=0), fp.vertices.max(axis=0)
+    poses = np.array([model.pose(x) for x in X]).reshape(-1, 3)
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    rel = centres - poses[:, None, :2]
+    cb = np.stack([c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]], axis=-1)
+    out = np.linalg.norm(cb - np.clip(cb, lo, hi), axis=-1)
+    depth = np.minimum(cb - lo, hi - cb).min(axis=-1)
+    return np.where(out > 0.0, out, -depth) - radii[None, :] - fp.radius
+
+
+def stays_clear(spec: RobotSpec, model: ControlModel, field: ObstacleField, name: str, x: np.ndarray, t: float,
+                t_end: float, dt: float, clear: float = 0.0, exact=None) -> bool:
+    """Whether manoeuvre ``name`` from state x (n,) at t (s) keeps the clearance to every
+    obstacle of ``field`` above ``clear`` (m) until t_end (s). ``exact(x, t)`` -> (k,), if
+    given, decides the steps where the bounding circles do not clear."""
+    X, ts = rollout(model, spec.speed_limits(), name, x, t, t_end, dt, field.moving_until())
+    if X.shape[0] == 0 or len(field) == 0:
+        return True
+    centres = np.stack([field.states(tk).c for tk in ts])
+    d = footprint_clearance(spec, model, X, centres, field.radius)
+    bad = np.flatnonzero(d.min(axis=1) <= clear)
+    if exact is None:
+        return bad.size == 0
+    return all(exact(X[i], ts[i]).min() > clear for i in bad)

@@ -25,8 +25,11 @@ from c3bf_mj.plants import KinematicPlant
 from c3bf_mj.robots import RobotSpec
 from c3bf_mj.trace import Trace
 
-CLEAR = 0.0  # m: a manoeuvre avoids contact if the clearance stays above this
-MAX_CANDIDATES = 25  # states tried, evenly spread from first sensing to first contact
+#: m: a manoeuvre avoids the contact if the clearance stays above this. One centimetre is the
+#: resolution of the verdict: a contact that only a manoeuvre grazing the obstacle by less
+#: (on the control model, in discrete time) would have avoided is called unavoidable.
+CLEAR = 0.01
+MAX_CANDIDATES = 8  # states tried, evenly spread from first sensing to first contact
 
 
 @dataclass(frozen=True)
@@ -67,10 +70,10 @@ def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: Obstac
     if seen.size == 0:
         return ContactVerdict(first, False, None)
     picks = np.unique(np.linspace(seen[0], ic - 1, min(MAX_CANDIDATES, ic - seen[0])).round().astype(int))
-    clearance = KinematicPlant(model, tr.x[0], spec, field).clearance
-    limits, t_end, still = spec.speed_limits(), float(tr.t[-1]), field.moving_until()
+    exact = KinematicPlant(model, tr.x[0], spec, field).clearance
+    t_end = float(tr.t[-1])
     for i in picks:
         for name in NAMES:
-            if stays_clear(clearance, model, limits, name, tr.x[i], float(tr.t[i]), t_end, dt, still, CLEAR):
+            if stays_clear(spec, model, field, name, tr.x[i], float(tr.t[i]), t_end, dt, CLEAR, exact):
                 return ContactVerdict(first, True, (int(i), name))
     return ContactVerdict(first, False, None)

@@ -109,9 +109,10 @@ def obstacle_barrier(scn: Scenario, spec: RobotSpec):
 
 
 def backup_barrier(scn: Scenario, spec: RobotSpec, model: ControlModel) -> BrakingBackup | None:
-    """The braking backup of ``filter.backup: braking`` (None for ``none`` and for filter ``none``)."""
+    """The braking backup of ``filter.backup: braking`` for the C3BF (None otherwise: the
+    baselines of Table I stay the paper's pure CBFs)."""
     f = scn.filter
-    if f.type == "none" or f.backup == "none":
+    if f.type != "c3bf" or f.backup == "none":
         return None
     v = spec.footprint.vertices
     return BrakingBackup((v.min(axis=0), v.max(axis=0)), spec.footprint.radius, model.braking_deceleration,
@@ -176,6 +177,8 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
                     move = evade(x_hat, t, near, sensed)
                     if move is not None:
                         res = replace(res, u=move[0], status="evasion")
+                elif evade is not None:
+                    evade.reset()
             else:
                 res = FilterResult(model.clip(u_ref), False, "inactive", 0.0, 0.0)
             tr.filter_us[i] = (time.perf_counter() - t0) * 1e6

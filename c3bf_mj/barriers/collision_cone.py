@@ -66,7 +66,11 @@ class CollisionCone(Barrier):
 
     def radius(self, obstacles: ObstacleStates) -> np.ndarray:
         """Cone radius r (k,) m: obstacle bounding circle + robot radius + margin."""
-        return obstacles.radius + self.robot_radius + self.margin
+        return self.radius_of(obstacles.radius)
+
+    def radius_of(self, bounding_radius):
+        """Cone radius (m) for an obstacle of this bounding radius (m)."""
+        return bounding_radius + self.robot_radius + self.margin
 
     def value_and_gradient(self, model, x, t, obstacles):
         p_ref, Jp = model.reference_point(x)
