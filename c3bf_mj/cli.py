@@ -44,6 +44,9 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS")
     sw.add_argument("--out", type=Path, default=Path("results"))
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sf = sub.add_parser("safety", help="scene families x robots x plants x backup -> results/safety.md")
+    sf.add_argument("--plant", choices=PLANTS, action="append", help="only this plant (repeatable; default both)")
+    sf.add_argument("--out", type=Path, default=Path("results"))
     ls = sub.add_parser("list", help="list the scenarios with robot, expected behaviour and description")
     ls.add_argument("folder", type=Path, nargs="?", default=None, help=f"scenario folder (default: {SCENARIO_DIR})")
     return p
@@ -128,6 +131,13 @@ def cmd_table(args) -> int:
     return 0
 
 
+def cmd_safety(args) -> int:
+    from c3bf_mj.safety_report import write_safety_md
+
+    print(write_safety_md(args.out, plants=tuple(args.plant or ("kinematic", "mujoco"))))
+    return 0
+
+
 def cmd_list(args) -> int:
     from c3bf_mj.scenario import load_scenario
 
@@ -152,7 +162,8 @@ def _fmt(v) -> str:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return {"run": cmd_run, "list": cmd_list, "plot": cmd_plot, "table": cmd_table, "sweep": cmd_sweep}[args.command](args)
+        return {"run": cmd_run, "list": cmd_list, "plot": cmd_plot, "table": cmd_table, "sweep": cmd_sweep,
+                "safety": cmd_safety}[args.command](args)
     except C3BFError as exc:
         print(f"c3bf-mj: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

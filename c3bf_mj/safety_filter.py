@@ -158,6 +158,9 @@ class SafetyFilter:
             part = rows.select(held | cur)
             soft = cur[held | cur]
             shifted = Rows(part.h, part.lf + shift[held | cur], part.lg, part.gamma, part.inside, part.level)
+            if level != levels[-1] and self._solve_hard(u_ref, shifted) is not None:
+                held |= cur  # these rows hold together with the levels above: no relaxation
+                continue
             G, h_l = self._padded(shifted, self.m + self.max_rows)
             G[np.flatnonzero(~soft), self.m + np.flatnonzero(~soft)] = 0.0  # held rows get no slack
             self._soft.update(c=np.concatenate([-u_ref, np.zeros(self.max_rows)]), G=G, h_l=h_l)

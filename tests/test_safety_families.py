@@ -1,0 +1,79 @@
+"""Issue 9: the filter never drives into an obstacle it could still avoid.
+
+Generated scene families (``c3bf_mj.families``) on both plants for all three
+robots: wherever a run makes contact, the avoidability oracle must say the
+contact was unavoidable. The same machinery can fail: with ``backup: none``
+(the paper's pure C3BF) a head-on scan collides where the oracle says braking
+would have avoided it, and the oracle calls a stopped robot hit by a faster
+obstacle unavoidable.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from c3bf_mj.families import FAMILIES, ROBOTS, all_scenes
+from c3bf_mj.runner import run
+from c3bf_mj.scenario import parse_scenario
+
+
+def _cases():
+    for plant in ("kinematic", "mujoco"):
+        for robot in ROBOTS:
+            for family in FAMILIES:
+                yield pytest.param(robot, plant, family, id=f"{plant}-{robot}-{family}")
+
+
+@pytest.mark.parametrize("robot,plant,family", list(_cases()))
+def test_no_avoidable_contact_in_generated_families(robot, plant, family):
+    avoidable, contacts = [], 0
+    for fs in all_scenes(robot, plant, "braking", (family,)):
+        s = run(fs.scenario).summary
+        assert s["complete"]
+        if s["contacts"]:
+            contacts += 1
+            assert s["contact_avoidable"] in (True, False) and s["first_contact"]["obstacle"]
+            if s["contact_avoidable"]:
+                avoidable.append((fs.label, s["min_clearance"], s["first_contact"]))
+        else:
+            assert s["contact_avoidable"] is None and s["first_contact"] is None
+    assert not avoidable, f"avoidable contacts: {avoidable}"
+
+
+@pytest.mark.parametrize("plant", ["kinematic", "mujoco"])
+def test_pure_c3bf_collides_where_braking_would_have_avoided_it(plant):
+    """The issue's scan: the UGV at 1 m/s, 0.7 m from a barrel dead ahead (braking needs 0.5 m)."""
+    scenes = {b: _ugv_scan(plant, b) for b in ("none", "braking")}
+    pure, backed = run(scenes["none"]).summary, run(scenes["braking"]).summary
+    assert pure["contacts"] > 0 and pure["contact_avoidable"] is True
+    assert pure["first_contact"]["closing_speed"] > 0.1
+    assert backed["contacts"] == 0 and backed["min_clearance"] > 0.0
+
+
+def _ugv_scan(plant, backup):
+    from c3bf_mj.families import _front
+
+    return parse_scenario({
+        "name": "ugv_scan", "robot": "diff_drive_4x4", "plant": plant, "duration": 6.0,
+        "initial": {"v": 1.0}, "reference": {"type": "velocity_p", "v_des": 1.0},
+        "filter": {"type": "c3bf", "backup": backup},
+        "obstacles": [{"name": "barrel", "shape": {"type": "circle", "radius": 0.3},
+                       "motion": {"type": "static", "position": [_front("diff_drive_4x4") + 0.7 + 0.3, 0.0]}}],
+        "expect": {"behavior": "braking"},
+    })
+
+
+@pytest.mark.parametrize("plant", ["kinematic", "mujoco"])
+def test_oracle_calls_a_stopped_robot_struck_by_a_faster_obstacle_unavoidable(plant):
+    scn = parse_scenario({
+        "name": "struck", "robot": "diff_drive_4x4", "plant": plant, "duration": 4.0,
+        "initial": {"v": 0.0}, "reference": {"type": "velocity_p", "v_des": 0.0},
+        "filter": {"type": "c3bf"},
+        "obstacles": [{"name": "rammer", "shape": {"type": "circle", "radius": 0.3},
+                       "motion": {"type": "constant_velocity", "position": [3.0, 0.0], "velocity": [-1.5, 0.0]}}],
+        "expect": {"behavior": "braking", "collides_unfiltered": False},
+    })
+    s = run(scn).summary
+    assert s["contacts"] > 0
+    assert s["contact_avoidable"] is False
+    assert s["first_contact"]["obstacle"] == "rammer" and abs(s["first_contact"]["robot_speed"]) < 0.6
