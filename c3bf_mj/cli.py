@@ -14,7 +14,10 @@ from pathlib import Path
 from c3bf_mj.errors import C3BFError
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+#: exit status of ``run``: 0 no contact, 1 contact, 2 bad input, 130 interrupted
+EXIT_CONTACT = 1
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -80,19 +83,20 @@ def cmd_run(args) -> int:
     if result.error is not None:
         print(f"c3bf-mj: {s['reason']}; partial results in {path}/", file=sys.stderr)
         if isinstance(result.error, KeyboardInterrupt):
-            return 130
+            return EXIT_INTERRUPTED
         if isinstance(result.error, C3BFError):
             return EXIT_USAGE
         raise result.error
-    verdict = "OK" if s["contacts"] == 0 else "CONTACT"
+    contact = s["contacts"] > 0
+    expected = "" if s["expected_behavior"] is None else f" (expected {s['expected_behavior']})"
     print(
-        f"{verdict} {s['scenario']}: robot={s['robot']} plant={s['plant']} filter={s['filter']} "
-        f"behavior={s['behavior']} (expected {s['expected_behavior']}) contacts={s['contacts']} "
-        f"min_clearance={s['min_clearance']:.3f} m min_h={_fmt(s['min_h'])} "
+        f"{'CONTACT' if contact else 'OK'} {s['scenario']}: robot={s['robot']} plant={s['plant']} filter={s['filter']} "
+        f"behavior={s['behavior']}{expected} contacts={s['contacts']} "
+        f"min_clearance={_fmt(s['min_clearance'])} m min_h={_fmt(s['min_h'])} "
         f"active={s['filter_active_fraction']:.2f} infeasible={s['infeasible_steps']} "
         f"rt={s['realtime_factor']}x -> {path}/"
     )
-    return 0
+    return EXIT_CONTACT if contact else 0
 
 
 def cmd_sweep(args) -> int:
@@ -138,7 +142,7 @@ def cmd_list(args) -> int:
     rows = []
     for f in files:
         s = load_scenario(f)
-        rows.append((s.name, s.robot, s.expect.behavior, s.description))
+        rows.append((s.name, s.robot, s.expected_behavior or "-", s.description))
     w = [max(len(r[i]) for r in rows) for i in range(3)]
     for r in rows:
         print(f"{r[0]:<{w[0]}}  {r[1]:<{w[1]}}  {r[2]:<{w[2]}}  {r[3]}")
@@ -158,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("c3bf-mj: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -238,7 +238,7 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
         "infeasible_steps": int(infeasible.sum()),
         "max_slack": _round(tr.slack.max()) if tr.slack.size else 0.0,
         "behavior": behavior,
-        "expected_behavior": scn.expect.behavior,
+        "expected_behavior": scn.expected_behavior,
         "robot_radius": _round(spec.robot_radius),
         "final_state": [_round(v) for v in tr.x[-1]],
         "solve_us": quantiles_us(tr.filter_us),

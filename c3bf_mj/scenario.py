@@ -138,13 +138,23 @@ class Scenario(Section):
     reference: Annotated[Union[VelocityPRef, StanleyRef], Field(discriminator="type")]
     filter: FilterSpec = FilterSpec()
     obstacles: list[ObstacleSpec] = []
-    expect: Expect
+    expect: Expect | None = None  # optional: users write scenes to find out what happens
     noise: Noise = Noise()
     seed: Annotated[int, Field(ge=0)] = 0
 
     # -- domain objects ------------------------------------------------------
     def obstacle_field(self) -> ObstacleField:
         return ObstacleField([_obstacle(o) for o in self.obstacles])
+
+    @property
+    def expected_behavior(self) -> str | None:
+        """The behaviour ``expect`` promises, or None for a scene without ``expect``."""
+        return self.expect.behavior if self.expect is not None else None
+
+    @property
+    def collides_unfiltered(self) -> bool:
+        """Whether filter ``none`` makes contact in this scene (False without ``expect``)."""
+        return self.expect is not None and self.expect.collides_unfiltered
 
     @property
     def ticks(self) -> int:

@@ -219,7 +219,7 @@ def run_one(sweep: Sweep, i: int, filter_type: str, recordings: Path | None) -> 
     try:
         scn = sweep.scenario(i, filter_type)
         s = run(scn).summary
-        row.update(status="ok", error="", **{k: s[k] for k in CSV_FIELDS[:-1]}, expected=scn.expect.behavior)
+        row.update(status="ok", error="", **{k: s[k] for k in CSV_FIELDS[:-1]}, expected=scn.expected_behavior)
         failure = s["contacts"] > 0 or s["margin_breaches"] > 0
         if failure and recordings is not None and filter_type != "none":
             from c3bf_mj.recording import RecordingSink

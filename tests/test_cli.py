@@ -106,7 +106,7 @@ def test_run_writes_summary_with_the_design_fields(tmp_path, capsys):
     assert set(s["solve_us"]) == {"p50", "p99"}
     assert (tmp_path / "unicycle_turning" / "trace.npz").exists()
     # a rerun replaces the folder as a whole
-    assert main(["run", str(BASE), "--plant", "kinematic", "--filter", "none", "--out", str(tmp_path)]) == 0
+    assert main(["run", str(BASE), "--plant", "kinematic", "--filter", "none", "--out", str(tmp_path)]) == 1  # contact
     s2 = json.loads((tmp_path / "unicycle_turning" / "summary.json").read_text())
     assert s2["filter"] == "none" and s2["contacts"] > 0
     assert [p.name for p in tmp_path.iterdir()] == ["unicycle_turning"]
@@ -126,3 +126,39 @@ def test_unwritable_results_folder_is_one_line_not_a_traceback(tmp_path, capsys)
     assert main(["run", str(BASE), "--plant", "kinematic", "--out", str(blocker / "out")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "cannot write results" in err
+
+
+def _write(tmp_path, change, name="scene.yaml"):
+    f = tmp_path / name
+    f.write_text(yaml.safe_dump(_mutate(change)))
+    return f
+
+
+def test_exit_status_is_1_with_contact_and_the_line_says_so(tmp_path, capsys):
+    assert main(["run", str(BASE), "--plant", "kinematic", "--filter", "none", "--no-record", "--out", str(tmp_path)]) == 1
+    assert capsys.readouterr().out.startswith("CONTACT unicycle_turning")
+
+
+def test_a_scene_without_obstacles_runs_end_to_end_with_its_recording(tmp_path, capsys):
+    """MuJoCo plant, recording on: there is no clearance to print (min_clearance null)."""
+    f = _write(tmp_path, lambda d: d.update(obstacles=[], duration=1.0))
+    assert main(["run", str(f), "--out", str(tmp_path / "out")]) == 0
+    line = capsys.readouterr().out
+    assert line.startswith("OK unicycle_turning") and "min_clearance=n/a" in line
+    folder = tmp_path / "out" / "unicycle_turning"
+    assert json.loads((folder / "summary.json").read_text())["min_clearance"] is None
+    assert (folder / "recording.rrd").stat().st_size > 0
+
+
+def test_expect_is_optional(tmp_path, capsys):
+    f = _write(tmp_path, lambda d: d.pop("expect"))
+    assert main(["run", str(f), "--plant", "kinematic", "--no-record", "--out", str(tmp_path / "out")]) == 0
+    assert "(expected" not in capsys.readouterr().out
+    s = json.loads((tmp_path / "out" / "unicycle_turning" / "summary.json").read_text())
+    assert s["expected_behavior"] is None and s["behavior"] == "turning"
+    from c3bf_mj.scenario import load_scenario
+
+    scn = load_scenario(f)
+    assert scn.expect is None and scn.expected_behavior is None and not scn.collides_unfiltered
+    assert main(["list", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.split()[:3] == ["unicycle_turning", "diff_drive_4x4", "-"]

@@ -25,13 +25,14 @@ def test_c3bf_never_touches_an_obstacle_on_mujoco(path):
     assert s["plant"] == "mujoco"
     assert s["contacts"] == 0, "robot-obstacle penetration in some physics step"
     assert s["min_clearance"] > 0.0 and np.all(tr.clearance > 0.0)
-    assert s["behavior"] == scn.expect.behavior, f"observed {s['behavior']}"
+    if scn.expected_behavior is not None:  # a scene without ``expect`` has no behaviour check
+        assert s["behavior"] == scn.expected_behavior, f"observed {s['behavior']}"
 
 
 @pytest.mark.parametrize("path", scenario_params())
 def test_without_the_filter_the_monitor_counts_contacts(path):
     scn = load_scenario(path).with_overrides(plant="mujoco", filter_type="none")
-    if not scn.expect.collides_unfiltered:
+    if not scn.collides_unfiltered:
         pytest.skip("this scene does not put an obstacle on the unfiltered path")
     s = run(scn).summary
     assert s["contacts"] > 0

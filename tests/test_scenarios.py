@@ -24,7 +24,7 @@ def test_there_are_scenarios_for_every_behaviour_and_robot():
     for p, s in zip(SCENARIOS, scns):
         assert p.stem == s.name, f"{p.name}: file name and scenario name differ"
     for robot in ("diff_drive_4x4", "ackermann_1_10"):
-        got = {s.expect.behavior for s in scns if s.robot == robot}
+        got = {s.expected_behavior for s in scns if s.robot == robot}
         assert {"turning", "braking", "reversing", "overtaking"} <= got, robot
     assert sum(s.robot == "point_mass" for s in scns) >= 2
 
@@ -36,7 +36,8 @@ def test_c3bf_is_safe_and_behaves_as_expected(path):
     assert s["contacts"] == 0
     assert s["min_clearance"] > 0.0
     assert np.all(tr.clearance > 0.0)
-    assert s["behavior"] == s["expected_behavior"], f"observed {s['behavior']}"
+    if s["expected_behavior"] is not None:  # a scene without ``expect`` has no behaviour check
+        assert s["behavior"] == s["expected_behavior"], f"observed {s['behavior']}"
     assert np.all(np.isfinite(tr.x)) and np.all(np.isfinite(tr.u))
     spec = load_robot(s["robot"])
     assert np.all(tr.u >= spec.u_min - 1e-12) and np.all(tr.u <= spec.u_max + 1e-12), "inputs leave the bounds"
@@ -46,7 +47,7 @@ def test_c3bf_is_safe_and_behaves_as_expected(path):
 def test_without_the_filter_the_same_scene_makes_contact(path):
     scn = _kinematic(path, filter_type="none")
     res = run(scn)
-    if scn.expect.collides_unfiltered:
+    if scn.collides_unfiltered:
         assert res.summary["contacts"] > 0, "the obstacle should lie on the unfiltered path"
         assert res.summary["min_clearance"] < 0.0
     assert res.summary["filter_active_fraction"] == 0.0
