@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from c3bf_mj.barriers import ObstacleStates
+from c3bf_mj.geometry import ellipse_polygon, signed_distance, transform
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,14 @@ class Ellipse:
     @property
     def bounding_radius(self) -> float:
         return max(self.c1, self.c2)
+
+
+def outline(shape: Circle | Ellipse) -> tuple[np.ndarray, float]:
+    """The rounded polygon the plants collide with, in the shape's frame: a circle is
+    its centre (1, 2) and radius, an ellipse its circumscribing 64-gon and radius 0."""
+    if isinstance(shape, Circle):
+        return np.zeros((1, 2)), shape.radius
+    return ellipse_polygon(shape.c1, shape.c2), 0.0
 
 
 class Motion(ABC):
@@ -147,6 +156,7 @@ class ObstacleField:
         self._fixed_yaw = not self._other
         self._yaw0 = np.array([o.yaw(0.0) for o in self.obstacles], dtype=float)
         self.moving = np.array([not o.is_static for o in self.obstacles], dtype=bool)
+        self._outlines = [outline(o.shape) for o in self.obstacles]
         self._cache: tuple[float, ObstacleStates] | None = None
 
     def __len__(self) -> int:
@@ -161,6 +171,14 @@ class ObstacleField:
         out = ObstacleStates(c, cd, cdd, self.radius, self.axes, self.yaws(t))
         self._cache = (t, out)
         return out
+
+    def clearances(self, footprint, pose: tuple[float, float, float], t: float) -> np.ndarray:
+        """Signed distance (k,) m from ``footprint`` (``vertices`` (P, 2) m and ``radius`` m
+        in the body frame) posed at (x, y, yaw) to each obstacle's outline at t."""
+        robot = transform(footprint.vertices, *pose)
+        centres, yaws = self.states(t).c, self.yaws(t)
+        return np.array([signed_distance(robot, footprint.radius, transform(poly, *c, yaw), r)
+                         for (poly, r), c, yaw in zip(self._outlines, centres, yaws)])
 
     def yaws(self, t: float) -> np.ndarray:
         if self._fixed_yaw:

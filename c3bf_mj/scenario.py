@@ -12,21 +12,82 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union, get_args
 
-import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError
 
 from c3bf_mj.errors import ScenarioError
+from c3bf_mj.input_files import load_yaml
 from c3bf_mj.obstacles import Circle, ConstantVelocity, Ellipse, Obstacle, ObstacleField, Static, Waypoints
-from c3bf_mj.robots import ROBOT_KINDS
+from c3bf_mj.robots import ROBOT_KINDS, load_robot
 
 ROBOTS = tuple(ROBOT_KINDS)
 PLANTS = ("kinematic", "mujoco")
 FILTERS = ("c3bf", "ellipse", "hocbf", "none")
 
+# -- caps: beyond them the physics, the solver or the memory give out (README "Scenario format") --
+MAX_DURATION = 3600.0  #: s
+MAX_TICKS = 1_000_000  #: duration * control_hz; the trace is allocated up front
+MIN_PHYSICS_DT = 1e-4  #: s
+MAX_OBSTACLES = 200
+MAX_POSITION = 1e4  #: m, |x| and |y| of every position and point
+MAX_SIZE = 100.0  #: m, radii, semi-axes, heights and the margin
+MAX_SPEED = 50.0  #: m/s, the robot's v and v_des, an obstacle's speed, a waypoint segment's speed
+MAX_YAW_RATE = 50.0  #: rad/s, the initial omega
+MAX_NOISE_STD = 10.0  #: m, rad or m/s, every noise standard deviation
+MAX_POINTS = 1000  #: points of a waypoints motion or a spline path
+MAX_PATH_LENGTH = 1e4  #: m, a spline path (sampled every 1 cm)
+
+
+def _cap(limit: float, unit: str, what: str, symmetric: bool = True):
+    """A validator: |value| (or value) at most ``limit``; the message names the cap."""
+    unit = f" {unit}" if unit else ""
+
+    def check(v: float) -> float:
+        if (abs(v) if symmetric else v) > limit:
+            bound = f"|value| <= {limit:g}" if symmetric else f"at most {limit:g}"
+            raise ValueError(f"{v:g}{unit} is beyond the cap on {what} ({bound}{unit})")
+        return v
+
+    return AfterValidator(check)
+
+
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Point = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+Coordinate = Annotated[Finite, _cap(MAX_POSITION, "m", "positions")]
+Size = Annotated[Positive, _cap(MAX_SIZE, "m", "sizes", symmetric=False)]
+Speed = Annotated[Finite, _cap(MAX_SPEED, "m/s", "speeds")]
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+
+
+def _noise(unit: str):
+    return Annotated[NonNegative, _cap(MAX_NOISE_STD, unit, "noise", symmetric=False)]
+
+
+def _velocity_cap(v: list[float]) -> list[float]:
+    speed = math.hypot(*v)
+    if speed > MAX_SPEED:
+        raise ValueError(f"speed {speed:.6g} m/s is beyond the cap on speeds ({MAX_SPEED:g} m/s)")
+    return v
+
+
+def _distinct_path(points: list[list[float]]) -> list[list[float]]:
+    steps = [math.dist(a, b) for a, b in zip(points, points[1:])]
+    for j, d in enumerate(steps):
+        if d == 0.0:
+            raise ValueError(f"[{j + 1}] repeats [{j}]; a spline needs distinct consecutive points")
+    if sum(steps) > MAX_PATH_LENGTH:
+        raise ValueError(f"the path is {sum(steps):.6g} m long; the cap on path length is {MAX_PATH_LENGTH:g} m")
+    return points
+
+
+def _waypoint_times(points: list[list[float]]) -> list[list[float]]:
+    for j, ((t0, x0, y0), (t1, x1, y1)) in enumerate(zip(points, points[1:])):
+        if t1 <= t0:
+            raise ValueError("waypoint times [t, x, y] must be strictly increasing")
+        speed = math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
+        if speed > MAX_SPEED:
+            raise ValueError(f"[{j}] -> [{j + 1}] moves at {speed:.6g} m/s; the cap on speeds is {MAX_SPEED:g} m/s")
+    return points
 
 
 class Section(BaseModel):
@@ -34,29 +95,29 @@ class Section(BaseModel):
 
 
 class Initial(Section):
-    x: Finite = 0.0
-    y: Finite = 0.0
+    x: Coordinate = 0.0
+    y: Coordinate = 0.0
     theta: Finite = 0.0
-    v: Finite = 0.0
-    omega: Finite = 0.0
+    v: Speed = 0.0
+    omega: Annotated[Finite, _cap(MAX_YAW_RATE, "rad/s", "yaw rates")] = 0.0
 
 
 class VelocityPRef(Section):
     type: Literal["velocity_p"]
-    v_des: Finite
+    v_des: Speed
     k1: Positive = 1.0
     k2: NonNegative = 1.0
 
 
 class SplinePath(Section):
     type: Literal["spline"]
-    points: Annotated[list[Point], Field(min_length=2)]
+    points: Annotated[list[Point], Field(min_length=2, max_length=MAX_POINTS), AfterValidator(_distinct_path)]
 
 
 class StanleyRef(Section):
     type: Literal["stanley"]
     path: SplinePath
-    v_des: Finite
+    v_des: Speed
     k: Positive = 1.0
     k_soft: Positive = 0.5
     k1: Positive = 1.0
@@ -67,21 +128,21 @@ class FilterSpec(Section):
     gamma: Positive = 1.0
     hocbf_kappa: Positive = 1.0  # 1/s, the linear class-K gain inside h2 = h1' + kappa h1
     sensing_radius: Positive = 5.0
-    margin: NonNegative = 0.05
+    margin: Annotated[NonNegative, _cap(MAX_SIZE, "m", "sizes", symmetric=False)] = 0.05
     infeasible: Literal["slack", "brake"] = "slack"
     speed_gamma: Positive = 5.0
 
 
 class CircleShape(Section):
     type: Literal["circle"]
-    radius: Positive
-    height: Positive = 1.0
+    radius: Size
+    height: Size = 1.0
 
 
 class EllipseShape(Section):
     type: Literal["ellipse"]
-    semi_axes: Annotated[list[Positive], Field(min_length=2, max_length=2)]
-    height: Positive = 1.0
+    semi_axes: Annotated[list[Size], Field(min_length=2, max_length=2)]
+    height: Size = 1.0
     orientation: Finite | None = None
 
 
@@ -93,19 +154,17 @@ class StaticMotion(Section):
 class ConstantVelocityMotion(Section):
     type: Literal["constant_velocity"]
     position: Point
-    velocity: Point
+    velocity: Annotated[list[Finite], Field(min_length=2, max_length=2), AfterValidator(_velocity_cap)]
 
 
 class WaypointsMotion(Section):
     type: Literal["waypoints"]
-    points: Annotated[list[Annotated[list[Finite], Field(min_length=3, max_length=3)]], Field(min_length=2)]
-
-    @model_validator(mode="after")
-    def _increasing(self):
-        ts = [p[0] for p in self.points]
-        if any(b <= a for a, b in zip(ts, ts[1:])):
-            raise ValueError("waypoint times [t, x, y] must be strictly increasing")
-        return self
+    points: Annotated[
+        list[Annotated[list[Annotated[Finite, _cap(MAX_POSITION, "", "times and positions")]],
+                       Field(min_length=3, max_length=3)]],
+        Field(min_length=2, max_length=MAX_POINTS),
+        AfterValidator(_waypoint_times),
+    ]
 
 
 class ObstacleSpec(Section):
@@ -121,9 +180,9 @@ class Expect(Section):
 
 
 class Noise(Section):
-    position_std: NonNegative = 0.0  # m
-    heading_std: NonNegative = 0.0  # rad
-    velocity_std: NonNegative = 0.0  # m/s (and rad/s for omega)
+    position_std: _noise("m") = 0.0
+    heading_std: _noise("rad") = 0.0
+    velocity_std: _noise("m/s") = 0.0  # (and rad/s for omega)
 
 
 class Scenario(Section):
@@ -131,13 +190,13 @@ class Scenario(Section):
     description: str = ""
     robot: Literal["diff_drive_4x4", "ackermann_1_10", "point_mass"]
     plant: Literal["kinematic", "mujoco"] = "mujoco"
-    duration: Positive
+    duration: Annotated[Positive, _cap(MAX_DURATION, "s", "durations", symmetric=False)]
     control_hz: Positive = 100.0
-    physics_dt: Positive = 0.002
+    physics_dt: Annotated[float, Field(ge=MIN_PHYSICS_DT, allow_inf_nan=False)] = 0.002
     initial: Initial = Initial()
     reference: Annotated[Union[VelocityPRef, StanleyRef], Field(discriminator="type")]
     filter: FilterSpec = FilterSpec()
-    obstacles: list[ObstacleSpec] = []
+    obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
     expect: Expect | None = None  # optional: users write scenes to find out what happens
     noise: Noise = Noise()
     seed: Annotated[int, Field(ge=0)] = 0
@@ -207,24 +266,32 @@ def cross_field_problems(scn: Scenario) -> list[str]:
             out.append(f"obstacles[{i}].name: {n!r} is used twice; obstacle names must be unique")
     if scn.ticks < 1:
         out.append("duration: duration * control_hz must give at least one control tick")
+    if scn.duration * scn.control_hz > MAX_TICKS:
+        out.append(f"control_hz: duration * control_hz = {scn.duration * scn.control_hz:.6g} control ticks is beyond "
+                   f"the cap of {MAX_TICKS} ticks (the trace is held in memory)")
+    if scn.physics_dt > 1.0 / scn.control_hz:
+        out.append(f"physics_dt: {scn.physics_dt:g} s is longer than the control period 1/control_hz = "
+                   f"{1.0 / scn.control_hz:g} s")
     if scn.robot != "diff_drive_4x4" and scn.initial.omega != 0.0:
         out.append(f"initial.omega: applies to diff_drive_4x4 only, not {scn.robot}")
-    return out
+    return out + initial_contacts(scn)
+
+
+def initial_contacts(scn: Scenario) -> list[str]:
+    """``obstacles[i]: ...`` for every obstacle the robot's footprint overlaps at t = 0
+    (the kinematic plant's geometry: footprint from the model, obstacle outlines)."""
+    field = scn.obstacle_field()
+    if not len(field):
+        return []
+    i = scn.initial
+    d = field.clearances(load_robot(scn.robot).footprint, (i.x, i.y, i.theta), 0.0)
+    return [f"obstacles[{j}]: the robot starts in contact with {o.name!r} (overlap {-d[j]:.3g} m at t = 0); "
+            f"move the obstacle or initial.x, initial.y" for j, o in enumerate(field.obstacles) if d[j] < 0.0]
 
 
 def read_yaml_mapping(path: str | Path, what: str = "scenario") -> dict:
-    """The YAML mapping in ``path``; ScenarioError for an unreadable file, bad YAML or a non-mapping."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ScenarioError(f"{path}: not valid YAML{where}: {getattr(exc, 'problem', exc)}") from None
+    """The YAML mapping in ``path``; ScenarioError for an unreadable or binary file, bad YAML or a non-mapping."""
+    data = load_yaml(path)
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a {what} is a mapping of fields, got {type(data).__name__}")
     return data
@@ -298,6 +365,10 @@ def _message(err: dict, path: str) -> str:
         return f"{err.get('input')!r} is not valid; valid: {err['ctx']['expected']}"
     if kind == "value_error":
         return msg.removeprefix("Value error, ")
+    if kind == "too_long":
+        return f"has {err['ctx']['actual_length']} items; the cap is {err['ctx']['max_length']}"
+    if kind == "too_short":
+        return f"has {err['ctx']['actual_length']} items; needs at least {err['ctx']['min_length']}"
     got = err.get("input")
     if isinstance(got, float) and math.isnan(got):
         return "must be a number, got NaN"

@@ -42,7 +42,7 @@ BAD = {
     "unknown_filter": (lambda d: d["filter"].update(type="magic"), "filter.type", "c3bf"),
     "waypoints_not_increasing": (
         lambda d: d["obstacles"][0].update(motion={"type": "waypoints", "points": [[0, 0, 0], [0, 1, 1]]}),
-        "obstacles[0].motion",
+        "obstacles[0].motion.points",
         "increasing",
     ),
     "duplicate_obstacle": (lambda d: d["obstacles"].append(dict(d["obstacles"][0])), "obstacles[1].name", "twice"),

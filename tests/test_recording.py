@@ -235,7 +235,7 @@ def test_obstacle_velocities_match_field():
     data = yaml.safe_load(UNICYCLE.read_text())
     data["obstacles"] = [
         {"name": "w", "shape": {"type": "circle", "radius": 0.3},
-         "motion": {"type": "waypoints", "points": [[1.0, 0, 0], [2.0, 1, 0], [4.0, 1, 2]]}},
+         "motion": {"type": "waypoints", "points": [[1.0, 0, -3], [2.0, 1, -3], [4.0, 1, -1]]}},
         {"name": "s", "shape": {"type": "circle", "radius": 0.3}, "motion": {"type": "static", "position": [3, 3]}},
         {"name": "c", "shape": {"type": "circle", "radius": 0.3},
          "motion": {"type": "constant_velocity", "position": [0, 3], "velocity": [0.2, -0.1]}},

@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.dynamics import ControlModel
-from c3bf_mj.geometry import ellipse_polygon, signed_distance, transform
-from c3bf_mj.obstacles import Circle, ObstacleField
+from c3bf_mj.obstacles import ObstacleField
 from c3bf_mj.plants.base import Measurement, Plant
 from c3bf_mj.robots import RobotSpec
 
@@ -21,10 +20,6 @@ class KinematicPlant(Plant):
     def __init__(self, model: ControlModel, x0: np.ndarray, spec: RobotSpec, obstacles: ObstacleField, substeps: int = 1):
         self.model, self.x, self.spec = model, np.array(x0, dtype=float), spec
         self.footprint, self.obstacles, self.substeps = spec.footprint, obstacles, int(substeps)
-        self._shapes = [
-            (np.zeros((1, 2)), o.shape.radius) if isinstance(o.shape, Circle) else (ellipse_polygon(o.shape.c1, o.shape.c2), 0.0)
-            for o in obstacles.obstacles
-        ]
 
     def state(self):
         return self.x.copy()
@@ -39,14 +34,7 @@ class KinematicPlant(Plant):
 
     def clearance(self, x: np.ndarray, t: float) -> np.ndarray:
         """Signed distance (k,) m between the footprint at state x and each obstacle at t."""
-        robot = transform(self.footprint.vertices, *self.model.pose(x))
-        states, yaws = self.obstacles.states(t), self.obstacles.yaws(t)
-        return np.array(
-            [
-                signed_distance(robot, self.footprint.radius, transform(poly, *c, yaw), r)
-                for (poly, r), c, yaw in zip(self._shapes, states.c, yaws)
-            ]
-        )
+        return self.obstacles.clearances(self.footprint, self.model.pose(x), t)
 
     def measure(self, t):
         d = self.clearance(self.x, t)
