@@ -1,17 +1,22 @@
 """Command line: ``c3bf-mj run | list | plot | table | sweep``.
 
-A user mistake (bad scenario, unknown robot, unavailable plant) is one line on
-stderr and exit status 2; nothing is written.
+A user mistake (bad scenario, unknown robot, unavailable plant, a wrong option)
+is one line on stderr and exit status 2; nothing is written. ``run`` exits 0
+without contact, 1 with contact, 130 when interrupted (Ctrl-C, SIGTERM, SIGHUP:
+what was simulated is committed with ``complete: false``); ``sweep`` exits 1 when
+a run of a filter other than ``none`` made contact.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
-from c3bf_mj.errors import C3BFError
+from c3bf_mj.errors import C3BFError, UsageError
+from c3bf_mj.signals import describe, terminate_as_interrupt
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 #: exit status of ``run``: 0 no contact, 1 contact, 2 bad input, 130 interrupted
@@ -20,16 +25,57 @@ EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
 
+#: the most local worker processes a sweep starts
+MAX_WORKERS = 64
+#: a Dask scheduler address: [scheme://]host:port
+SCHEDULER_ADDRESS = re.compile(r"(?:(?:tcp|tls|ucx|ws|wss)://)?(?:\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]*[A-Za-z0-9])?):(\d{1,5})")
+
+
+class _Parser(argparse.ArgumentParser):
+    """A usage mistake is one line naming the option, like every other error (exit status 2)."""
+
+    def error(self, message):
+        raise UsageError(f"{message} (see {self.prog} --help)")
+
+
+def _folder(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path is not a folder")
+    return Path(text)
+
+
+def _count(cap: int, what: str):
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if not 1 <= n <= cap:
+            raise argparse.ArgumentTypeError(f"{n} is not between 1 and {cap} (the cap on {what})")
+        return n
+
+    return parse
+
+
+def _scheduler(text: str) -> str:
+    m = SCHEDULER_ADDRESS.fullmatch(text)
+    if m is None or not 1 <= int(m.group(1)) <= 65535:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a scheduler address; valid forms: host:port, tcp://host:port (or tls://, ucx://, ws://, wss://)")
+    return text
+
+
 def _parser() -> argparse.ArgumentParser:
     from c3bf_mj.scenario import FILTERS, PLANTS
+    from c3bf_mj.sweep import MAX_RUNS
 
-    p = argparse.ArgumentParser(prog="c3bf-mj", description="Collision Cone CBF study harness")
+    p = _Parser(prog="c3bf-mj", description="Collision Cone CBF study harness")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="simulate one scenario and write results/<name>/summary.json")
     r.add_argument("scenario", type=Path, help="scenario YAML file")
     r.add_argument("--plant", choices=PLANTS, help="override the scenario's plant")
     r.add_argument("--filter", choices=FILTERS, dest="filter_type", help="override the scenario's filter type")
-    r.add_argument("--out", type=Path, default=Path("results"), help="results folder (default: results)")
+    r.add_argument("--out", type=_folder, default=Path("results"), help="results folder (default: results)")
     r.add_argument("--no-record", action="store_true", help="write no recording.rrd")
     r.add_argument("--connect", nargs="?", const="", default=None, metavar="ADDRESS",
                    help="also stream to a running Rerun viewer (default address if none given)")
@@ -39,13 +85,15 @@ def _parser() -> argparse.ArgumentParser:
     tb = sub.add_parser("table", help="measure the paper's Table I: ellipse CBF, HOCBF, C3BF on both robots")
     tb.add_argument("--quick", action="store_true", help="one scene per cell")
     tb.add_argument("--plant", choices=PLANTS, default="mujoco")
-    tb.add_argument("--out", type=Path, default=Path("results"))
+    tb.add_argument("--out", type=_folder, default=Path("results"))
     sw = sub.add_parser("sweep", help="Monte Carlo sweep: runs.csv, aggregate.json, results/sweeps.md")
     sw.add_argument("spec", type=Path, help="sweep YAML file (scenarios/sweeps/*.yaml)")
-    sw.add_argument("--workers", type=int, default=1, help="local worker processes (default 1: in this process)")
-    sw.add_argument("--runs", type=int, default=None, help="override the number of runs")
-    sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on the Dask cluster at ADDRESS")
-    sw.add_argument("--out", type=Path, default=Path("results"))
+    sw.add_argument("--workers", type=_count(MAX_WORKERS, "workers"), default=1,
+                    help="local worker processes (default 1: in this process)")
+    sw.add_argument("--runs", type=_count(MAX_RUNS, "runs"), default=None, help="override the number of runs")
+    sw.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDRESS",
+                    help="run on the Dask cluster at ADDRESS (host:port or tcp://host:port)")
+    sw.add_argument("--out", type=_folder, default=Path("results"))
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
     ls = sub.add_parser("list", help="list the scenarios with robot, expected behaviour and description")
     ls.add_argument("folder", type=Path, nargs="?", default=None, help=f"scenario folder (default: {SCENARIO_DIR})")
@@ -56,6 +104,8 @@ def cmd_run(args) -> int:
     from c3bf_mj.runner import ResultFolder, run
     from c3bf_mj.scenario import load_scenario
 
+    if args.connect is not None and args.no_record:
+        raise UsageError("--connect streams the recording to a viewer; it cannot go with --no-record")
     scn = load_scenario(args.scenario)
     overrides = {}
     if args.plant:
@@ -71,10 +121,10 @@ def cmd_run(args) -> int:
 
             sink = RecordingSink(folder.path / "recording.rrd", connect=args.connect)
         result = run(scn, sink)
-    except BaseException:
+        path = folder.commit(result)
+    except BaseException:  # nothing of this run stays, not even the staging folder
         folder.discard()
         raise
-    path = folder.commit(result)
     if args.plots:
         from c3bf_mj.figures import write_figures
 
@@ -103,8 +153,6 @@ def cmd_sweep(args) -> int:
     from c3bf_mj.sweep import execute, load_sweep, write_sweeps_md
 
     sweep = load_sweep(args.spec)
-    if args.workers < 1 or (args.runs is not None and args.runs < 1):
-        raise C3BFError("--workers and --runs must be at least 1")
     folder = execute(sweep, args.out, workers=args.workers, runs=args.runs, scheduler=args.scheduler,
                      progress=not args.no_progress)
     write_sweeps_md(args.out)
@@ -139,14 +187,19 @@ def cmd_list(args) -> int:
     files = sorted(Path(folder).glob("*.yaml"))
     if not files:
         raise C3BFError(f"no scenario files (*.yaml) in {folder}")
-    rows = []
+    rows, bad = [], 0
     for f in files:
-        s = load_scenario(f)
+        try:
+            s = load_scenario(f)
+        except C3BFError as exc:  # reported on its own line; the rest are listed
+            print(f"c3bf-mj: error: {exc}", file=sys.stderr)
+            bad += 1
+            continue
         rows.append((s.name, s.robot, s.expected_behavior or "-", s.description))
-    w = [max(len(r[i]) for r in rows) for i in range(3)]
+    w = [max((len(r[i]) for r in rows), default=0) for i in range(3)]
     for r in rows:
         print(f"{r[0]:<{w[0]}}  {r[1]:<{w[1]}}  {r[2]:<{w[2]}}  {r[3]}")
-    return 0
+    return EXIT_USAGE if bad else 0
 
 
 def _fmt(v) -> str:
@@ -154,15 +207,18 @@ def _fmt(v) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
-    try:
-        return {"run": cmd_run, "list": cmd_list, "plot": cmd_plot, "table": cmd_table, "sweep": cmd_sweep}[args.command](args)
-    except C3BFError as exc:
-        print(f"c3bf-mj: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("c3bf-mj: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    """The ``c3bf-mj`` entry point; returns the exit status. SIGTERM and SIGHUP end it like Ctrl-C."""
+    with terminate_as_interrupt():
+        try:
+            args = _parser().parse_args(argv)
+            commands = {"run": cmd_run, "list": cmd_list, "plot": cmd_plot, "table": cmd_table, "sweep": cmd_sweep}
+            return commands[args.command](args)
+        except C3BFError as exc:
+            print(f"c3bf-mj: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt as exc:
+            print(f"c3bf-mj: interrupted ({describe(exc)})", file=sys.stderr)
+            return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

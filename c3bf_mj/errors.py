@@ -14,6 +14,10 @@ class ScenarioError(C3BFError):
     """A scenario or sweep file is malformed; the message names the field path."""
 
 
+class UsageError(C3BFError):
+    """A command-line option is wrong or two options do not go together."""
+
+
 class ModelError(C3BFError):
     """A robot model is missing or lacks what the harness needs."""
 

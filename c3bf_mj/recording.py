@@ -48,13 +48,10 @@ Entity paths (``<obs>`` is an obstacle's name, ``<body>`` / ``<geom>`` MuJoCo na
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import signal
 import socket
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -65,6 +62,7 @@ from c3bf_mj.geometry import ellipse_polygon
 from c3bf_mj.obstacles import Circle, ConstantVelocity, Static, Waypoints
 from c3bf_mj.runner import TraceSink, make_controller, scenario_yaml, versions
 from c3bf_mj.safety_filter import STATUS_CODES
+from c3bf_mj.signals import deferred
 
 os.environ.setdefault("MUJOCO_GL", "disable")
 
@@ -157,7 +155,7 @@ class RecordingSink(TraceSink):
         try:
             self._pending = min(max(self._pending, 0), trace.t.shape[0])
             self._write(trace, final=True)
-            with _deferred_sigint():
+            with deferred():
                 self.scene.log_final(self.rec, trace, summary)
         finally:
             self.close()
@@ -171,7 +169,7 @@ class RecordingSink(TraceSink):
         ticks = trace.u.shape[0]
         k_lo, k_hi = self._ticks_written, min(ticks if final else hi - 1, ticks)
         if hi > lo or k_hi > k_lo:
-            with _deferred_sigint():
+            with deferred():
                 # marked before sending: a retried range is never written twice
                 self._written, self._ticks_written = max(hi, lo), max(k_hi, k_lo)
                 self.scene.log_rows(self.rec, trace, (lo, hi), (k_lo, k_hi))
@@ -188,27 +186,6 @@ class RecordingSink(TraceSink):
             print(f"c3bf-mj: warning: recording flush: {exc}", file=sys.stderr)
         finally:
             rec.disconnect()
-
-
-@contextlib.contextmanager
-def _deferred_sigint():
-    """Hold Ctrl-C while a batch of columns is written, then raise it: a batch is
-    never half in the file. Only possible on the main thread; elsewhere a no-op."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    got = []
-    try:
-        old = signal.signal(signal.SIGINT, lambda *_: got.append(True))
-    except (ValueError, TypeError):  # not the main interpreter / no handler installable
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old if old is not None else signal.SIG_DFL)
-    if got:
-        raise KeyboardInterrupt
 
 
 # ---------------------------------------------------------------------------------

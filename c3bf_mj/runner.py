@@ -1,16 +1,13 @@
 """The closed loop: estimate -> reference -> barrier rows -> CBF-QP -> plant.
 
 ``run(scenario)`` returns a :class:`RunResult` (the trace and the summary);
-``ResultFolder`` puts ``summary.json``, ``trace.npz`` (and the recording) under
-``results/<name>/`` atomically, so a failed run leaves nothing half-written.
+``ResultFolder`` (c3bf_mj/result_folder.py, re-exported here) puts ``summary.json``,
+``trace.npz`` (and the recording) under ``results/<name>/`` atomically.
 """
 
 from __future__ import annotations
 
-import json
-import os
 import platform
-import tempfile
 import time
 from dataclasses import dataclass
 from importlib import metadata
@@ -21,12 +18,14 @@ import numpy as np
 from c3bf_mj.barriers import CollisionCone, Rows, SpeedLimits
 from c3bf_mj.controllers import CubicPath, Stanley, VelocityP
 from c3bf_mj.dynamics import ControlModel
-from c3bf_mj.errors import C3BFError, StateError
+from c3bf_mj.errors import StateError
 from c3bf_mj.metrics import classify_behavior, quantiles_us
 from c3bf_mj.plants import KinematicPlant, Plant
+from c3bf_mj.result_folder import ResultFolder, scenario_yaml  # noqa: F401  (re-exported)
 from c3bf_mj.robots import RobotSpec, load_robot
 from c3bf_mj.safety_filter import STATUS_CODES, FilterResult, SafetyFilter
 from c3bf_mj.scenario import Scenario
+from c3bf_mj.signals import describe
 from c3bf_mj.trace import Trace
 
 #: summary fields that depend on the machine's speed, not on the scenario
@@ -186,7 +185,7 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
 
 
 def _reason(exc: BaseException, tr: Trace) -> str:
-    what = "interrupted (Ctrl-C)" if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
+    what = f"interrupted ({describe(exc)})" if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
     return f"{what} after {tr.u.shape[0]} ticks (t = {tr.t[-1]:.3f} s)"
 
 
@@ -260,45 +259,3 @@ def versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[pkg] = "not installed"
     return out
-
-
-class ResultFolder:
-    """``out_dir/<name>/`` written through a hidden staging folder: files go to
-    ``path`` while the run goes, ``commit`` swaps the whole folder into place, so
-    old and new files of one name never mix and a crash leaves the old folder."""
-
-    def __init__(self, out_dir: Path, name: str):
-        self.final = Path(out_dir) / name
-        try:
-            self.final.parent.mkdir(parents=True, exist_ok=True)
-            self.path = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=self.final.parent))
-        except OSError as exc:
-            raise C3BFError(f"cannot write results to {out_dir}: {exc.strerror or exc}") from None
-
-    def commit(self, result: RunResult) -> Path:
-        result.trace.save(self.path / "trace.npz")
-        (self.path / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
-        (self.path / "scenario.yaml").write_text(scenario_yaml(result.scenario))
-        if self.final.exists():
-            old = self.final.with_name(f".{self.final.name}-old-{os.getpid()}")
-            self.final.rename(old)
-            self.path.rename(self.final)
-            _rmtree(old)
-        else:
-            self.path.rename(self.final)
-        return self.final
-
-    def discard(self) -> None:
-        _rmtree(self.path)
-
-
-def scenario_yaml(scn: Scenario) -> str:
-    import yaml
-
-    return yaml.safe_dump(scn.model_dump(mode="json"), sort_keys=False)
-
-
-def _rmtree(path: Path) -> None:
-    import shutil
-
-    shutil.rmtree(path, ignore_errors=True)

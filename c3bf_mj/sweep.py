@@ -46,6 +46,8 @@ from pydantic import Discriminator, Field, Tag, model_validator
 from c3bf_mj.errors import C3BFError, ScenarioError
 from c3bf_mj.scenario import Finite, Section
 
+#: the most runs one sweep may ask for (each run's scenario is drawn and validated before the first starts)
+MAX_RUNS = 10_000
 CSV_FIELDS = ("contacts", "min_clearance", "min_h", "margin_breaches", "infeasible_steps", "behavior", "expected")
 
 
@@ -110,7 +112,7 @@ class SweepSpec(Section):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_\-]+$")]
     description: str = ""
     base: str
-    runs: Annotated[int, Field(gt=0)]
+    runs: Annotated[int, Field(gt=0, le=MAX_RUNS)]
     seed: Annotated[int, Field(ge=0)] = 0
     filters: Annotated[list[Literal["c3bf", "ellipse", "hocbf", "none"]], Field(min_length=1)] = ["c3bf"]
     vary: dict[str, Distribution] = {}
