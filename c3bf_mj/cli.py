@@ -150,7 +150,7 @@ def cmd_run(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from c3bf_mj.sweep import execute, load_sweep, write_sweeps_md
+    from c3bf_mj.sweep import execute, load_sweep, rate_summary, write_sweeps_md
 
     sweep = load_sweep(args.spec)
     folder = execute(sweep, args.out, workers=args.workers, runs=args.runs, scheduler=args.scheduler,
@@ -158,11 +158,11 @@ def cmd_sweep(args) -> int:
     write_sweeps_md(args.out)
     agg = json.loads((folder / "aggregate.json").read_text())
     for f, e in agg["filters"].items():
-        lo, hi = e["contact_rate_ci95"]
-        print(f"{sweep.name} filter={f}: {e['completed']}/{e['runs']} runs completed, contact runs {e['contact_runs']} "
-              f"(rate {e['contact_rate']:.3f}, 95% CI [{lo:.3f}, {hi:.3f}]), failed {e['failed_runs'] or 'none'}")
+        print(f"{sweep.name} filter={f}: {e['completed']}/{e['runs']} runs completed, {rate_summary(e)}, "
+              f"failed {e['failed_runs'] or 'none'}")
     print(f"-> {folder}/runs.csv, aggregate.json; {args.out}/sweeps.md")
-    return 0
+    filtered_contact = any(e["contact_runs"] > 0 for f, e in agg["filters"].items() if f != "none")
+    return EXIT_CONTACT if filtered_contact else 0
 
 
 def cmd_plot(args) -> int:

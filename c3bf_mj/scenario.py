@@ -322,13 +322,15 @@ def format_errors(exc: ValidationError, data: Any) -> list[str]:
 def field_path(loc: tuple, data: Any) -> str:
     """Render a pydantic location as ``a.b[1].c``, dropping union tags."""
     text, node = "", data
-    for part in loc:
+    for j, part in enumerate(loc):
         if isinstance(part, int):
             text += f"[{part}]"
             node = node[part] if isinstance(node, list) and part < len(node) else None
             continue
         if isinstance(node, dict) and part not in node and node.get("type") == part:
             continue  # the tag pydantic adds for a discriminated union
+        if isinstance(node, dict) and list(node) == [part] and loc[j + 1: j + 2] == (part,):
+            continue  # the tag of a union told apart by its one key (the sweep's distributions)
         if part.startswith("function-") or part in ("list[float]", "float"):
             continue
         text += ("." if text else "") + part

@@ -17,8 +17,17 @@ Run i draws from ``numpy.random.default_rng([seed, i])`` in the order the fields
 are written, so a run's scenario depends only on (spec, seed, i), never on
 which worker ran it or in what order: ``runs.csv`` is identical on 1 worker, on
 a local pool and on a Dask cluster. ``grid`` fields take mixed-radix turns
-(run i -> cell i mod prod(len)). Timings, which are not deterministic, go to
-``timings.csv``.
+(run i -> cell i mod prod(len)). Unless ``seed`` is itself varied, run i's
+scenario ``seed`` (its estimate noise) is :func:`run_seed` (the i-th child of the
+sweep seed's ``numpy.random.SeedSequence``), so runs do not share one noise
+sequence; it is a column of ``runs.csv``. Every run's scenario is drawn and
+validated before the first run starts: an invalid draw is one error naming the
+run and the field, and nothing is written. Timings, which are not
+deterministic, go to ``timings.csv``.
+
+Rates (contact, and collision and deadlock when the summaries carry an
+``outcome``) come with exact Clopper-Pearson 95 % intervals; 0 of n is written
+as its upper bound (0 of 200: "<= 1.8 %").
 
 Execution: ``workers=1`` runs in this process; ``workers>1`` starts an embedded
 Dask ``LocalCluster`` of processes (nothing to start by hand); ``scheduler``
@@ -32,7 +41,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import re
 import sys
 import tempfile
@@ -178,7 +186,10 @@ class Sweep:
         for path, values in self.grid:
             grid[path] = values[cell % len(values)]
             cell //= len(values)
-        return {p: grid[p] if isinstance(d, Grid) else d.draw(rng, i) for p, d in self.spec.vary.items()}
+        out = {p: grid[p] if isinstance(d, Grid) else d.draw(rng, i) for p, d in self.spec.vary.items()}
+        if "seed" not in out:
+            out["seed"] = run_seed(self.spec.seed, i)
+        return out
 
     def scenario(self, i: int, filter_type: str):
         from c3bf_mj.scenario import parse_scenario
@@ -193,6 +204,16 @@ class Sweep:
     def jobs(self, runs: int | None = None) -> list[tuple[int, str]]:
         n = self.spec.runs if runs is None else runs
         return [(i, f) for i in range(n) for f in self.spec.filters]
+
+    def validate(self, runs: int | None = None) -> None:
+        """Draw and validate every run's scenario; ScenarioError naming the first bad run and field."""
+        for i in range(self.spec.runs if runs is None else runs):
+            self.scenario(i, self.spec.filters[0])  # the filter type cannot make a draw invalid
+
+
+def run_seed(seed: int, i: int) -> int:
+    """The scenario ``seed`` of run i: the first word of child i of ``SeedSequence(seed)``."""
+    return int(np.random.SeedSequence(seed, spawn_key=(i,)).generate_state(1)[0])
 
 
 def load_sweep(path: str | Path) -> Sweep:
@@ -222,6 +243,8 @@ def run_one(sweep: Sweep, i: int, filter_type: str, recordings: Path | None) -> 
         scn = sweep.scenario(i, filter_type)
         s = run(scn).summary
         row.update(status="ok", error="", **{k: s[k] for k in CSV_FIELDS[:-1]}, expected=scn.expected_behavior)
+        if "outcome" in s:
+            row["outcome"] = s["outcome"]
         failure = s["contacts"] > 0 or s["margin_breaches"] > 0
         if failure and recordings is not None and filter_type != "none":
             from c3bf_mj.recording import RecordingSink
@@ -239,7 +262,9 @@ def run_one(sweep: Sweep, i: int, filter_type: str, recordings: Path | None) -> 
 # -- execution ---------------------------------------------------------------------
 def execute(sweep: Sweep, out: Path, workers: int = 1, runs: int | None = None, scheduler: str | None = None,
             progress: bool = True) -> Path:
-    """Run the sweep and write ``out/<name>/`` (runs.csv, timings.csv, aggregate.json)."""
+    """Run the sweep and write ``out/<name>/`` (runs.csv, timings.csv, aggregate.json).
+    Every run's scenario is validated first: a bad draw raises before anything is written."""
+    sweep.validate(runs)
     folder = Path(out) / sweep.name
     try:  # fail before any run if the results cannot be written
         folder.parent.mkdir(parents=True, exist_ok=True)
@@ -326,21 +351,44 @@ def _cell(v) -> str:
 
 
 # -- statistics --------------------------------------------------------------------
-def wilson_interval(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
-    """95% Wilson score interval for a proportion k/n."""
+def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Exact (Clopper-Pearson) interval for a proportion k/n; (0, 1) without trials."""
+    from scipy.stats import beta
+
     if n == 0:
         return (0.0, 1.0)
-    p = k / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    tail = (1.0 - level) / 2.0
+    lo = 0.0 if k == 0 else float(beta.ppf(tail, k, n - k + 1))
+    hi = 1.0 if k == n else float(beta.ppf(1.0 - tail, k + 1, n - k))
+    return (lo, hi)
+
+
+def rate_text(k: int, n: int, ci: tuple[float, float] | list[float]) -> str:
+    """A rate with its interval in percent: "≤ 1.8 %" for 0 of 200, "≥ 98.2 %" for 200 of
+    200, else "12.5 % [8.1, 17.9]"; "n/a" without runs."""
+    if n == 0:
+        return "n/a"
+    lo, hi = ci
+    if k == 0:
+        return f"≤ {100 * hi:.1f} %"
+    if k == n:
+        return f"≥ {100 * lo:.1f} %"
+    return f"{100 * k / n:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+#: outcomes whose rates get an interval (when the run summaries carry ``outcome``)
+RATED_OUTCOMES = ("collision", "deadlock")
+
+
+def _rate(k: int, n: int, name: str) -> dict:
+    return {f"{name}_runs": k, f"{name}_rate": k / n if n else None, f"{name}_rate_ci95": list(clopper_pearson(k, n))}
 
 
 def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
-    """Per filter: contact rate with its 95% CI, clearance quantiles, infeasible rate,
-    failed runs; the p99 solve time from ``timings``. Works on rows read back from
-    runs.csv (strings) as well as on fresh ones."""
+    """Per filter: contact rate with its exact 95% CI, clearance quantiles, infeasible
+    rate, failed runs; counts per ``outcome`` and collision and deadlock rates with
+    their CIs when the rows have one; the p99 solve time from ``timings``. Works on
+    rows read back from runs.csv (strings) as well as on fresh ones."""
     out: dict[str, Any] = {"filters": {}}
     for f in sorted({str(r["filter"]) for r in rows}):
         mine = [r for r in rows if str(r["filter"]) == f]
@@ -348,19 +396,21 @@ def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
         contact = sum(int(r["contacts"]) > 0 for r in ok)
         clear = np.array([float(r["min_clearance"]) for r in ok])
         infeasible = sum(int(r["infeasible_steps"]) > 0 for r in ok)
-        lo, hi = wilson_interval(contact, len(ok))
         entry = {
             "runs": len(mine),
             "completed": len(ok),
             "failed_runs": sorted(int(r["run"]) for r in mine if r["status"] != "ok"),
-            "contact_runs": contact,
-            "contact_rate": contact / len(ok) if ok else None,
-            "contact_rate_ci95": [lo, hi],
+            **_rate(contact, len(ok), "contact"),
             "min_clearance_quantiles": {q: float(np.quantile(clear, float(q[1:]) / 100)) for q in ("p0", "p1", "p5", "p50")}
             if clear.size else {},
             "infeasible_rate": infeasible / len(ok) if ok else None,
             "behaviors": {b: sum(r["behavior"] == b for r in ok) for b in sorted({r["behavior"] for r in ok})},
         }
+        outcomes = [str(r["outcome"]) for r in ok if r.get("outcome")]
+        if outcomes:
+            entry["outcomes"] = {o: outcomes.count(o) for o in sorted(set(outcomes))}
+            for o in RATED_OUTCOMES:
+                entry.update(_rate(outcomes.count(o), len(ok), o))
         if timings is not None:
             p99 = [float(t["solve_p99_us"]) for t in timings if str(t["filter"]) == f and t["solve_p99_us"] != ""]
             entry["solve_us_p99"] = float(np.percentile(p99, 99)) if p99 else None
@@ -370,24 +420,54 @@ def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
 
 def write_sweeps_md(out: Path) -> Path:
     """``out/sweeps.md``: one table over every ``out/*/aggregate.json``."""
+    aggs = [json.loads(p.read_text()) for p in sorted(Path(out).glob("*/aggregate.json"))]
+    with_outcomes = any("outcomes" in e for a in aggs for e in a.get("filters", {}).values())
+    cols = ["sweep", "filter", "runs", "failed", "contact runs", "contact rate [95% CI]"]
+    if with_outcomes:
+        cols += ["outcomes", "collision rate [95% CI]", "deadlock rate [95% CI]"]
+    cols += ["min clearance p0 / p5 / p50 (m)", "infeasible rate", "p99 solve (µs)"]
     lines = [
         "# Monte Carlo sweeps",
         "",
-        "Generated by `c3bf-mj sweep`; one row per sweep and filter (contact rate with its 95% Wilson interval).",
+        "Generated by `c3bf-mj sweep`; one row per sweep and filter. Rates are over the completed runs, with exact "
+        "(Clopper-Pearson) 95% intervals in percent; no event in n runs is shown as the interval's upper bound "
+        "(0 of 200: ≤ 1.8 %).",
         "",
-        "| sweep | filter | runs | failed | contact runs | contact rate [95% CI] | min clearance p0 / p5 / p50 (m) | infeasible rate | p99 solve (µs) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| " + " | ".join(cols) + " |",
+        "|" + "---|" * len(cols),
     ]
-    for agg_path in sorted(Path(out).glob("*/aggregate.json")):
-        agg = json.loads(agg_path.read_text())
+    for agg in aggs:
         for f, e in agg.get("filters", {}).items():
             q = e.get("min_clearance_quantiles") or {}
-            lo, hi = e["contact_rate_ci95"]
-            rate = "n/a" if e["contact_rate"] is None else f"{e['contact_rate']:.3f} [{lo:.3f}, {hi:.3f}]"
-            clr = " / ".join(f"{q[k]:.3f}" for k in ("p0", "p5", "p50")) if q else "n/a"
-            inf = "n/a" if e["infeasible_rate"] is None else f"{e['infeasible_rate']:.3f}"
+            cells = [agg["sweep"], f, e["runs"], len(e["failed_runs"]), e["contact_runs"], _rate_cell(e, "contact")]
+            if with_outcomes:
+                cells += [outcome_counts(e) or "n/a", _rate_cell(e, "collision"), _rate_cell(e, "deadlock")]
             p99 = e.get("solve_us_p99")
-            lines.append(f"| {agg['sweep']} | {f} | {e['runs']} | {len(e['failed_runs'])} | {e['contact_runs']} | {rate} | {clr} | {inf} | {'n/a' if p99 is None else f'{p99:.0f}'} |")
+            cells += [" / ".join(f"{q[k]:.3f}" for k in ("p0", "p5", "p50")) if q else "n/a",
+                      "n/a" if e["infeasible_rate"] is None else f"{e['infeasible_rate']:.3f}",
+                      "n/a" if p99 is None else f"{p99:.0f}"]
+            lines.append("| " + " | ".join(str(c) for c in cells) + " |")
     path = Path(out) / "sweeps.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _rate_cell(entry: dict, name: str) -> str:
+    if f"{name}_runs" not in entry:
+        return "n/a"
+    return rate_text(entry[f"{name}_runs"], entry["completed"], entry[f"{name}_rate_ci95"])
+
+
+def outcome_counts(entry: dict) -> str:
+    """"passed 190, deadlock 3, ..." (most frequent first), or "" without outcomes."""
+    counts = entry.get("outcomes") or {}
+    return ", ".join(f"{o} {n}" for o, n in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
+def rate_summary(entry: dict) -> str:
+    """The CLI's rates for one filter: contact, and collision and deadlock when known."""
+    text = f"contact runs {entry['contact_runs']} ({_rate_cell(entry, 'contact')}, 95% CI)"
+    if "outcomes" in entry:
+        text += (f", outcomes {outcome_counts(entry)}; collision {_rate_cell(entry, 'collision')}, "
+                 f"deadlock {_rate_cell(entry, 'deadlock')}")
+    return text

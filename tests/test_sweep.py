@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from c3bf_mj.cli import main
-from c3bf_mj.sweep import aggregate_rows, load_sweep, wilson_interval
+from c3bf_mj.sweep import aggregate_rows, clopper_pearson, load_sweep, rate_text, run_seed, write_sweeps_md
 from conftest import ROOT
 
 SWEEPS = sorted((ROOT / "scenarios" / "sweeps").glob("*.yaml"))
@@ -156,14 +156,33 @@ def test_a_killed_worker_loses_no_other_run(tmp_path):
     assert sum(len(e["failed_runs"]) for e in agg["filters"].values()) == len(failed)
 
 
-def test_a_run_that_raises_is_reported_and_the_rest_complete(tmp_path, capsys):
-    spec = _spec(tmp_path, vary={"obstacles[0].shape.radius": {"grid": [0.3, -1.0]}}, runs=6)
-    assert main(["sweep", str(spec), "--workers", "2", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
+def test_an_invalid_draw_is_one_error_naming_the_run_before_any_run(tmp_path, capsys):
+    radii = [0.3] * 57 + [-1.0] + [0.3] * 2
+    spec = _spec(tmp_path, vary={"obstacles[0].shape.radius": {"grid": radii}}, runs=60)
+    assert main(["sweep", str(spec), "--workers", "2", "--out", str(tmp_path / "o"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "run 57: obstacles[0].shape.radius:" in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_run_that_raises_is_reported_and_the_rest_complete(tmp_path, capsys, monkeypatch):
+    import c3bf_mj.runner
+
+    real = c3bf_mj.runner.run
+
+    def flaky(scn, *a, **k):
+        if int(scn.name[-5:]) % 2:
+            raise RuntimeError("the plant broke")
+        return real(scn, *a, **k)
+
+    monkeypatch.setattr(c3bf_mj.runner, "run", flaky)
+    spec = _spec(tmp_path, runs=6)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "o"), "--no-progress"]) == 0
     rows = _rows(tmp_path / "o" / "small_mc")
     assert len(rows) == 12
     bad = [r for r in rows if r["status"] == "failed"]
     assert {int(r["run"]) for r in bad} == {1, 3, 5}
-    assert all("obstacles[0].shape.radius" in r["error"] for r in bad)
+    assert all("the plant broke" in r["error"] for r in bad)
     agg = json.loads((tmp_path / "o" / "small_mc" / "aggregate.json").read_text())
     assert agg["filters"]["c3bf"]["failed_runs"] == [1, 3, 5]
     assert agg["filters"]["c3bf"]["completed"] == 3
@@ -183,14 +202,63 @@ def test_aggregates_from_runs_csv_agree_with_aggregate_json(tmp_path):
     rows = _rows(folder)
     none = [r for r in rows if r["filter"] == "none"]
     k = sum(int(r["contacts"]) > 0 for r in none)
-    assert agg["filters"]["none"]["contact_rate_ci95"] == list(wilson_interval(k, len(none)))
+    assert agg["filters"]["none"]["contact_rate_ci95"] == list(clopper_pearson(k, len(none)))
 
 
-def test_wilson_interval():
-    lo, hi = wilson_interval(0, 200)
-    assert lo == 0.0 and 0.018 < hi < 0.02  # the rule-of-three neighbourhood
-    lo, hi = wilson_interval(50, 100)
-    assert lo < 0.5 < hi and abs((lo + hi) / 2 - 0.5) < 1e-12
+@pytest.mark.parametrize("k, n", [(0, 200), (1, 200), (50, 100), (7, 7), (3, 10)])
+def test_clopper_pearson_is_scipys_exact_interval(k, n):
+    from scipy.stats import binomtest
+
+    ci = binomtest(k, n).proportion_ci(0.95, method="exact")
+    assert clopper_pearson(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+
+
+def test_rates_are_written_with_their_exact_intervals():
+    lo, hi = clopper_pearson(0, 200)
+    assert lo == 0.0 and hi == pytest.approx(1 - 0.025 ** (1 / 200))  # 0.0183
+    assert rate_text(0, 200, (lo, hi)) == "≤ 1.8 %"
+    assert rate_text(200, 200, clopper_pearson(200, 200)) == "≥ 98.2 %"
+    assert rate_text(50, 100, clopper_pearson(50, 100)) == "50.0 % [39.8, 60.2]"
+    assert rate_text(0, 0, clopper_pearson(0, 0)) == "n/a"
+
+
+def _row(i, f, contacts, outcome=None):
+    r = {"run": i, "filter": f, "status": "ok", "contacts": contacts, "min_clearance": 0.1, "infeasible_steps": 0,
+         "behavior": "turning"}
+    return r if outcome is None else {**r, "outcome": outcome}
+
+
+def test_outcomes_are_counted_with_collision_and_deadlock_rates(tmp_path):
+    outcomes = ["passed"] * 190 + ["deadlock"] * 6 + ["timeout"] * 4
+    rows = [_row(i, "c3bf", 0, o) for i, o in enumerate(outcomes)]
+    e = aggregate_rows(rows)["filters"]["c3bf"]
+    assert e["outcomes"] == {"deadlock": 6, "passed": 190, "timeout": 4}
+    assert e["collision_runs"] == 0 and e["collision_rate_ci95"] == list(clopper_pearson(0, 200))
+    assert e["deadlock_rate"] == 0.03 and e["deadlock_rate_ci95"] == list(clopper_pearson(6, 200))
+    (tmp_path / "mc").mkdir()
+    (tmp_path / "mc" / "aggregate.json").write_text(json.dumps({"sweep": "mc", **aggregate_rows(rows)}))
+    md = write_sweeps_md(tmp_path).read_text()
+    assert "| passed 190, deadlock 6, timeout 4 | ≤ 1.8 % | 3.0 % [1.1, 6.4] |" in md
+
+
+def test_without_outcomes_the_aggregate_is_silent_about_them(tmp_path):
+    e = aggregate_rows([_row(i, "c3bf", 0) for i in range(200)])["filters"]["c3bf"]
+    assert not {"outcomes", "collision_rate", "deadlock_rate"} & set(e)
+    (tmp_path / "mc").mkdir()
+    (tmp_path / "mc" / "aggregate.json").write_text(json.dumps({"sweep": "mc", **aggregate_rows(
+        [_row(i, "c3bf", 0) for i in range(200)])}))
+    md = write_sweeps_md(tmp_path).read_text()
+    assert "outcome" not in md and "| mc | c3bf | 200 | 0 | 0 | ≤ 1.8 % |" in md
+
+
+def test_each_run_has_its_own_noise_seed_unless_seed_is_varied(tmp_path):
+    sw = load_sweep(_spec(tmp_path))
+    seeds = [sw.scenario(i, "c3bf").seed for i in range(8)]
+    assert len(set(seeds)) == 8 and seeds == [run_seed(3, i) for i in range(8)]
+    assert seeds == [load_sweep(_spec(tmp_path)).params(i)["seed"] for i in range(8)]  # a runs.csv column
+    assert run_seed(4, 0) != run_seed(3, 0)
+    varied = load_sweep(_spec(tmp_path, vary={"seed": {"grid": [11, 12]}}))
+    assert [varied.scenario(i, "c3bf").seed for i in range(3)] == [11, 12, 11]
 
 
 BAD = {
@@ -219,15 +287,17 @@ def test_malformed_sweep_exits_2_naming_the_field(case, tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-def test_recordings_are_kept_only_for_c3bf_runs_that_failed(tmp_path):
+def test_recordings_are_kept_only_for_c3bf_runs_that_failed(tmp_path, capsys):
     base = yaml.safe_load((ROOT / "scenarios" / "unicycle_turning.yaml").read_text())
-    base.update(plant="kinematic", duration=2.0)
+    base.update(plant="kinematic", duration=8.0)
+    base["obstacles"][0]["motion"]["position"] = [4.0, 0.0]
     (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
-    # run 1 starts with the obstacle over the robot: contact even with the C3BF
+    # run 1 senses the obstacle only within 0.5 m, too late to stop: contact even with the C3BF
     spec = {"name": "rec_mc", "base": "base.yaml", "runs": 2, "filters": ["c3bf", "none"],
-            "vary": {"obstacles[0].motion.position[0]": {"grid": [6.0, 0.3]}}}
+            "vary": {"filter.sensing_radius": {"grid": [5.0, 0.5]}}}
     (tmp_path / "rec.yaml").write_text(yaml.safe_dump(spec))
-    assert main(["sweep", str(tmp_path / "rec.yaml"), "--out", str(tmp_path), "--no-progress"]) == 0
+    assert main(["sweep", str(tmp_path / "rec.yaml"), "--out", str(tmp_path), "--no-progress"]) == 1  # c3bf contact
+    assert "rec_mc filter=c3bf: 2/2 runs completed, contact runs 1 (50.0 % [1.3, 98.7], 95% CI)" in capsys.readouterr().out
     rows = {(r["run"], r["filter"]): r for r in _rows(tmp_path / "rec_mc")}
     assert int(rows[("0", "c3bf")]["contacts"]) == 0 and int(rows[("1", "c3bf")]["contacts"]) > 0
     kept = sorted(p.name for p in (tmp_path / "rec_mc" / "recordings").iterdir())
