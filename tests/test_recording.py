@@ -321,7 +321,7 @@ def test_ctrl_c_is_held_until_a_batch_is_written():
 
     seen = []
     with pytest.raises(KeyboardInterrupt):
-        with recording._deferred_sigint():
+        with recording.deferred():  # c3bf_mj.signals.deferred, which the sink writes batches in
             os.kill(os.getpid(), signal.SIGINT)
             seen.append("after the signal, still writing")
     assert seen
