@@ -64,7 +64,6 @@ def _scene(family, params, robot, plant, backup, v, obstacles, duration=8.0, v_d
         "reference": {"type": "velocity_p", "v_des": v if v_des is None else v_des},
         "filter": {"type": "c3bf", "backup": backup, "sensing_radius": 5.0, "margin": MARGIN},
         "obstacles": obstacles,
-        "expect": {"behavior": "passing", "collides_unfiltered": False},  # TODO drop once expect is optional
     }
     return FamilyScene(family, params, parse_scenario(data, f"family {family} {params}"))
 
