@@ -54,6 +54,11 @@ class ContactVerdict:
     #: (instant, manoeuvre) that avoids it, or None
     witness: tuple[int, str] | None
 
+    @property
+    def manoeuvre(self) -> str | None:
+        """'brake', 'brake_left' or 'brake_right': the manoeuvre that would have avoided it (None if none)."""
+        return None if self.witness is None else self.witness[1]
+
 
 def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: ObstacleField, control_hz: float) -> ContactVerdict | None:
     """The verdict on the run's first contact, or None for a run without contact."""

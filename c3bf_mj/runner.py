@@ -265,7 +265,7 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
         "min_clearance": _round(tr.clearance.min()) if tr.clearance.size else None,
         "min_h": _round(sensed_h.min()) if sensed_h.size else None,
         "contact_avoidable": None if verdict is None else verdict.avoidable,
-        "first_contact": None if verdict is None else verdict.first.as_dict(),
+        "first_contact": None if verdict is None else {**verdict.first.as_dict(), "avoidable_by": verdict.manoeuvre},
         "margin_breaches": int(tr.inside.any(axis=1).sum()) if tr.inside.size else 0,
         "filter_active_fraction": _round(tr.active.mean()) if tr.active.size else 0.0,
         "infeasible_steps": int(infeasible.sum()),
