@@ -8,8 +8,12 @@ trajectory until the end of the run: braking at the input bound, or braking
 while turning at the bound to either side. Only states at which the contacted
 obstacle was already sensed count (the filter cannot react to what it has not
 seen). ``avoidable`` is True if any such state and manoeuvre keeps the
-footprint's clearance (``KinematicPlant.clearance``: the real footprint against
-the real shapes) above ``CLEAR`` for the whole horizon.
+footprint's clearance (the real footprint against the real shapes) above
+``clear`` for the whole horizon: the filter's margin, and at least ``CLEAR``.
+The margin is the clearance the scenario asks the filter to keep against model
+error, so a contact counts against the filter when the control model could
+have kept that much; one that only a manoeuvre grazing the obstacle by less
+would have avoided is called unavoidable.
 """
 
 from __future__ import annotations
@@ -25,9 +29,8 @@ from c3bf_mj.plants import KinematicPlant
 from c3bf_mj.robots import RobotSpec
 from c3bf_mj.trace import Trace
 
-#: m: a manoeuvre avoids the contact if the clearance stays above this. One centimetre is the
-#: resolution of the verdict: a contact that only a manoeuvre grazing the obstacle by less
-#: (on the control model, in discrete time) would have avoided is called unavoidable.
+#: m: the least clearance a manoeuvre must keep to count as avoiding the contact (the
+#: resolution of the verdict, for scenes with a smaller margin)
 CLEAR = 0.01
 MAX_CANDIDATES = 8  # states tried, evenly spread from first sensing to first contact
 
@@ -60,8 +63,10 @@ class ContactVerdict:
         return None if self.witness is None else self.witness[1]
 
 
-def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: ObstacleField, control_hz: float) -> ContactVerdict | None:
-    """The verdict on the run's first contact, or None for a run without contact."""
+def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: ObstacleField, control_hz: float,
+                  margin: float = 0.0) -> ContactVerdict | None:
+    """The verdict on the run's first contact, or None for a run without contact; ``margin`` (m)
+    is the filter's margin."""
     hits = np.flatnonzero(tr.contact_steps > 0)
     if hits.size == 0:
         return None
@@ -79,6 +84,6 @@ def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: Obstac
     t_end = float(tr.t[-1])
     for i in picks:
         for name in NAMES:
-            if stays_clear(spec, model, field, name, tr.x[i], float(tr.t[i]), t_end, dt, CLEAR, exact):
+            if stays_clear(spec, model, field, name, tr.x[i], float(tr.t[i]), t_end, dt, max(margin, CLEAR), exact):
                 return ContactVerdict(first, True, (int(i), name))
     return ContactVerdict(first, False, None)

@@ -251,7 +251,7 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
         np.array([o.is_static for o in field.obstacles], dtype=bool),
     )
     infeasible = np.isin(tr.status, [STATUS_CODES[s] for s in ("slack", "brake", "failed", "evasion")])
-    verdict = judge_contact(spec, model, tr, field, scn.control_hz)
+    verdict = judge_contact(spec, model, tr, field, scn.control_hz, scn.filter.margin)
     return {
         "scenario": scn.name,
         "robot": scn.robot,
