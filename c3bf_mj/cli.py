@@ -142,13 +142,13 @@ def cmd_run(args) -> int:
         raise result.error
     contact = s["contacts"] > 0
     expected = "" if s["expected_behavior"] is None else f" (expected {s['expected_behavior']})"
-    verdict = "OK"
+    how = ""
     if contact:
         fc = s["first_contact"]
         how = f"avoidable by {fc['avoidable_by']}" if s["contact_avoidable"] else "unavoidable"
-        verdict = f"CONTACT ({how}: first at t={fc['t']:.2f} s with {fc['obstacle']}, closing at {fc['closing_speed']:.2f} m/s)"
+        how = f" ({how}: first at t={fc['t']:.2f} s with {fc['obstacle']}, closing at {fc['closing_speed']:.2f} m/s)"
     print(
-        f"{verdict} {s['scenario']}: robot={s['robot']} plant={s['plant']} filter={s['filter']} "
+        f"{'CONTACT' if contact else 'OK'} {s['scenario']}{how}: robot={s['robot']} plant={s['plant']} filter={s['filter']} "
         f"behavior={s['behavior']}{expected} contacts={s['contacts']} "
         f"min_clearance={_fmt(s['min_clearance'])} m min_h={_fmt(s['min_h'])} "
         f"active={s['filter_active_fraction']:.2f} infeasible={s['infeasible_steps']} "

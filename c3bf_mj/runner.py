@@ -135,7 +135,8 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
     barrier = obstacle_barrier(scn, spec)
     backup = backup_barrier(scn, spec, model)
     evade = Evasion(spec, model, field, scn.filter.margin, 1.0 / scn.control_hz) if backup else None
-    speed_rows = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma)
+    # with the backup the speed limits (what the actuators can give) are relaxed last of all
+    speed_rows = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma, level=2 if backup else 0)
     filtered = scn.filter.type != "none"
     max_rows = len(field) * (2 if backup else 1) + 2 * len(spec.speed_limits())
     qp = SafetyFilter(model.u_min, model.u_max, max_rows, scn.filter.infeasible)

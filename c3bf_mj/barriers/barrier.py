@@ -23,8 +23,9 @@ class Rows:
     gamma (k,) class-K gains (1/s); inside (k,) True where the barrier's
     geometry is violated (the state is inside the obstacle's circle); level
     (k,) int, the order in which rows are relaxed when rows and bounds
-    conflict: level 0 first (the collision cones), level 1 only if even the
-    level-1 rows alone are infeasible (braking backup, speed limits).
+    conflict: level 0 first (the collision cones), a higher level only if its
+    rows conflict with those above it (1: braking backup, 2: speed limits when
+    the backup is on).
     """
 
     h: np.ndarray

@@ -14,11 +14,12 @@ from c3bf_mj.barriers.barrier import Barrier
 class SpeedLimits(Barrier):
     """``limits`` maps a state index to its range (lo, hi)."""
 
-    def __init__(self, limits: dict[int, tuple[float, float]], gamma: float):
+    def __init__(self, limits: dict[int, tuple[float, float]], gamma: float, level: int = 0):
         self.index = np.array(sorted(limits), dtype=int)
         self.lo = np.array([limits[i][0] for i in self.index], dtype=float)
         self.hi = np.array([limits[i][1] for i in self.index], dtype=float)
         self.gamma = float(gamma)
+        self.level = int(level)
 
     def rows(self, model, x, t, obstacles=None):
         q = self.index.size
@@ -28,5 +29,5 @@ class SpeedLimits(Barrier):
         dh_dx[np.arange(q), self.index] = -1.0
         dh_dx[q + np.arange(q), self.index] = 1.0
         return self.rows_from_gradient(
-            model, x, h, dh_dx, np.zeros(2 * q), self.gamma, np.zeros(2 * q, dtype=bool)
+            model, x, h, dh_dx, np.zeros(2 * q), self.gamma, np.zeros(2 * q, dtype=bool), self.level
         )
