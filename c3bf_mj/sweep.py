@@ -56,7 +56,8 @@ from c3bf_mj.scenario import Finite, Section
 
 #: the most runs one sweep may ask for (each run's scenario is drawn and validated before the first starts)
 MAX_RUNS = 10_000
-CSV_FIELDS = ("contacts", "min_clearance", "min_h", "margin_breaches", "infeasible_steps", "behavior", "expected")
+CSV_FIELDS = ("contacts", "contact_avoidable", "min_clearance", "min_h", "margin_breaches", "infeasible_steps", "behavior",
+              "expected")
 
 
 class Uniform(Section):
@@ -394,6 +395,7 @@ def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
         mine = [r for r in rows if str(r["filter"]) == f]
         ok = [r for r in mine if r["status"] == "ok"]
         contact = sum(int(r["contacts"]) > 0 for r in ok)
+        avoidable = sum(str(r.get("contact_avoidable")) == "True" for r in ok)
         clear = np.array([float(r["min_clearance"]) for r in ok])
         infeasible = sum(int(r["infeasible_steps"]) > 0 for r in ok)
         entry = {
@@ -401,6 +403,7 @@ def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
             "completed": len(ok),
             "failed_runs": sorted(int(r["run"]) for r in mine if r["status"] != "ok"),
             **_rate(contact, len(ok), "contact"),
+            **_rate(avoidable, len(ok), "avoidable_contact"),
             "min_clearance_quantiles": {q: float(np.quantile(clear, float(q[1:]) / 100)) for q in ("p0", "p1", "p5", "p50")}
             if clear.size else {},
             "infeasible_rate": infeasible / len(ok) if ok else None,
@@ -422,7 +425,7 @@ def write_sweeps_md(out: Path) -> Path:
     """``out/sweeps.md``: one table over every ``out/*/aggregate.json``."""
     aggs = [json.loads(p.read_text()) for p in sorted(Path(out).glob("*/aggregate.json"))]
     with_outcomes = any("outcomes" in e for a in aggs for e in a.get("filters", {}).values())
-    cols = ["sweep", "filter", "runs", "failed", "contact runs", "contact rate [95% CI]"]
+    cols = ["sweep", "filter", "runs", "failed", "contact runs", "contact rate [95% CI]", "avoidable contact rate [95% CI]"]
     if with_outcomes:
         cols += ["outcomes", "collision rate [95% CI]", "deadlock rate [95% CI]"]
     cols += ["min clearance p0 / p5 / p50 (m)", "infeasible rate", "p99 solve (µs)"]
@@ -439,7 +442,8 @@ def write_sweeps_md(out: Path) -> Path:
     for agg in aggs:
         for f, e in agg.get("filters", {}).items():
             q = e.get("min_clearance_quantiles") or {}
-            cells = [agg["sweep"], f, e["runs"], len(e["failed_runs"]), e["contact_runs"], _rate_cell(e, "contact")]
+            cells = [agg["sweep"], f, e["runs"], len(e["failed_runs"]), e["contact_runs"], _rate_cell(e, "contact"),
+                     _rate_cell(e, "avoidable_contact")]
             if with_outcomes:
                 cells += [outcome_counts(e) or "n/a", _rate_cell(e, "collision"), _rate_cell(e, "deadlock")]
             p99 = e.get("solve_us_p99")
