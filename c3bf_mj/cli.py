@@ -95,6 +95,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="run on the Dask cluster at ADDRESS (host:port or tcp://host:port)")
     sw.add_argument("--out", type=_folder, default=Path("results"))
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+    st = sub.add_parser("stress", help="robustness curves: stress files -> results/stress/*.csv, results/robustness.md")
+    st.add_argument("specs", type=Path, nargs="+", help="stress files (scenarios/stress/*.yaml)")
+    st.add_argument("--runs", type=_count(MAX_RUNS, "runs"), default=None, help="override the runs per cell")
+    st.add_argument("--workers", type=_count(64, "workers"), default=2, help="embedded Dask workers (default 2; 1: in this process)")
+    st.add_argument("--out", type=Path, default=Path("results"))
+    st.add_argument("--no-progress", action="store_true", help="no progress bar")
     sf = sub.add_parser("safety", help="scene families x robots x plants x backup -> results/safety.md")
     sf.add_argument("--plant", choices=PLANTS, action="append", help="only this plant (repeatable; default both)")
     sf.add_argument("--out", type=Path, default=Path("results"))
@@ -188,6 +194,16 @@ def cmd_table(args) -> int:
     return 0
 
 
+def cmd_stress(args) -> int:
+    from c3bf_mj.stress import execute, load_stress, write_robustness_md
+
+    stresses = [load_stress(p) for p in args.specs]  # every file validated before the first run
+    for stress in stresses:
+        print(execute(stress, args.out, workers=args.workers, runs=args.runs, progress=not args.no_progress))
+    print(write_robustness_md(args.out))
+    return 0
+
+
 def cmd_safety(args) -> int:
     from c3bf_mj.safety_report import write_safety_md
 
@@ -227,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             args = _parser().parse_args(argv)
             commands = {"run": cmd_run, "list": cmd_list, "plot": cmd_plot, "table": cmd_table, "sweep": cmd_sweep,
-                        "safety": cmd_safety}
+                        "safety": cmd_safety, "stress": cmd_stress}
             return commands[args.command](args)
         except C3BFError as exc:
             print(f"c3bf-mj: error: {exc}", file=sys.stderr)

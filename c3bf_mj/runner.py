@@ -14,12 +14,13 @@ from importlib import metadata
 
 import numpy as np
 
-from c3bf_mj.barriers import BrakingBackup, CollisionCone, Rows, SpeedLimits
+from c3bf_mj.barriers import BrakingBackup, CollisionCone, ObstacleStates, Rows, SpeedLimits
 from c3bf_mj.controllers import CubicPath, Stanley, VelocityP
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import StateError
 from c3bf_mj.evasion import Evasion
 from c3bf_mj.oracle import judge_contact
+from c3bf_mj.perception import DelayLine, ObstaclePerceiver
 from c3bf_mj.metrics import classify_behavior, quantiles_us
 from c3bf_mj.plants import KinematicPlant, Plant
 from c3bf_mj.result_folder import ResultFolder, scenario_yaml  # noqa: F401  (re-exported)
@@ -66,20 +67,35 @@ def make_plant(scn: Scenario, spec: RobotSpec, model: ControlModel, x0: np.ndarr
 
 
 class Estimator:
-    """x_hat = x + Gaussian noise on position, heading and velocities (seeded)."""
+    """x_hat = x(t - latency) + Gaussian noise on position, heading and velocities (seeded);
+    ``perception.robot`` (or the older ``noise``) of the scenario."""
 
-    def __init__(self, scn: Scenario, model: ControlModel):
-        n = model.n
-        std = np.full(n, scn.noise.velocity_std)
-        std[:2] = scn.noise.position_std
+    def __init__(self, scn: Scenario, model: ControlModel, x0: np.ndarray):
+        spec, n = scn.robot_perception, model.n
+        std = np.full(n, spec.velocity_std)
+        std[:2] = spec.position_std
         if model.theta_index is not None:
-            std[model.theta_index] = scn.noise.heading_std
+            std[model.theta_index] = spec.heading_std
         self.std = std
         self.rng = np.random.default_rng(scn.seed)
         self.noisy = bool(np.any(std > 0))
+        self.delay = DelayLine(scn.delay_ticks(spec.latency), x0)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
+        x = self.delay.push(x)
         return x + self.std * self.rng.standard_normal(x.size) if self.noisy else x.copy()
+
+
+def inflate(obs: ObstacleStates, scn: Scenario, sigma: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray) -> ObstacleStates:
+    """``filter.margin_policy: uncertainty``: every obstacle's radius grown by k sigma (m) plus its
+    closing speed (m/s) times the total latency (obstacle + robot latency + actuation delay, s)."""
+    lat = scn.perception.robot.latency + scn.actuation.delay
+    if scn.perception.obstacles.type == "tracker":
+        lat += scn.perception.obstacles.latency
+    p = obs.c - p_ref
+    closing = np.maximum(-np.einsum("ij,ij->i", p, obs.cd - v_ref) / np.maximum(np.linalg.norm(p, axis=1), 1e-9), 0.0)
+    grown = obs.radius + scn.filter.margin_k * sigma + closing * lat
+    return ObstacleStates(obs.c, obs.cd, obs.cdd, grown, obs.axes, obs.yaw)
 
 
 class TraceSink:
@@ -131,7 +147,10 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
     field = scn.obstacle_field()
     plant = make_plant(scn, spec, model, x0)
     controller = make_controller(scn, model)
-    estimate = Estimator(scn, model)
+    estimate = Estimator(scn, model, x0)
+    perceive = ObstaclePerceiver(field, scn.perception.obstacles, scn.seed)
+    actuate = DelayLine(scn.delay_ticks(scn.actuation.delay), np.zeros(model.m))
+    robust = scn.filter.margin_policy == "uncertainty"
     barrier = obstacle_barrier(scn, spec)
     backup = backup_barrier(scn, spec, model)
     evade = Evasion(spec, model, field, scn.filter.margin, 1.0 / scn.control_hz) if backup else None
@@ -156,9 +175,15 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
             x_hat = estimate(x)
             u_ref = controller(x_hat, t)
             t0 = time.perf_counter()
-            obs = field.states(t)
+            obs = perceive(t)
             p_ref, _ = model.reference_point(x_hat)
             sensed = np.linalg.norm(obs.c - p_ref, axis=1) <= scn.filter.sensing_radius
+            if perceive.tracking:
+                sensed &= perceive.known
+            if robust:
+                obs = inflate(obs, scn, perceive.sigma, p_ref, model.reference_velocity(x_hat)[0])
+            if k:
+                tr.obstacle_c_hat[i], tr.obstacle_cd_hat[i], tr.obstacle_sigma[i] = obs.c, obs.cd, perceive.sigma
             if k:
                 h, dh_dx, dh_dt, inside = barrier.value_and_gradient(model, x_hat, t, obs)
                 tr.h[i], tr.inside[i] = h, inside & sensed
@@ -183,7 +208,7 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
             tr.filter_us[i] = (time.perf_counter() - t0) * 1e6
             tr.x_hat[i], tr.u_ref[i], tr.u[i], tr.sensed[i] = x_hat, u_ref, res.u, sensed
             tr.active[i], tr.status[i], tr.slack[i] = res.active, STATUS_CODES[res.status], res.slack
-            plant.apply(res.u, t, dt)
+            plant.apply(actuate.push(res.u), t, dt, x_hat)
             done = i + 1
             if done % every == 0 and done < ticks:
                 sink.chunk(tr, sent, done)

@@ -129,6 +129,10 @@ class FilterSpec(Section):
     hocbf_kappa: Positive = 1.0  # 1/s, the linear class-K gain inside h2 = h1' + kappa h1
     sensing_radius: Positive = 5.0
     margin: Annotated[NonNegative, _cap(MAX_SIZE, "m", "sizes", symmetric=False)] = 0.05
+    #: fixed: r = obstacle + robot radius + margin; uncertainty: also + margin_k * sigma (the tracker's
+    #: position standard deviation) + closing speed * total latency (README "Perception")
+    margin_policy: Literal["fixed", "uncertainty"] = "fixed"
+    margin_k: Annotated[NonNegative, _cap(10.0, "", "margin_k", symmetric=False)] = 2.0
     infeasible: Literal["slack", "brake"] = "slack"
     speed_gamma: Positive = 5.0
     #: braking: braking-distance rows (relaxed last) + the closing-speed row inside the cone's circle;
@@ -189,6 +193,43 @@ class Noise(Section):
     velocity_std: _noise("m/s") = 0.0  # (and rad/s for omega)
 
 
+MAX_LATENCY = 5.0  #: s, every latency and delay
+MAX_RATE = 1000.0  #: Hz, the obstacle tracker's measurement rate
+
+
+def _latency():
+    return Annotated[NonNegative, _cap(MAX_LATENCY, "s", "latencies", symmetric=False)]
+
+
+class ObstaclePerception(Section):
+    """How the filter learns the obstacles: exact (``ground_truth``) or a Kalman tracker."""
+
+    type: Literal["ground_truth", "tracker"] = "ground_truth"
+    rate_hz: Annotated[Positive, _cap(MAX_RATE, "Hz", "measurement rates", symmetric=False)] = 20.0
+    position_std: _noise("m") = 0.03
+    dropout: Annotated[float, Field(ge=0.0, lt=1.0, allow_inf_nan=False)] = 0.0
+    latency: _latency() = 0.05
+    accel_std: _noise("m/s^2") = 0.5  # the tracker's process noise (constant-velocity model)
+
+
+class RobotPerception(Section):
+    """The robot's state estimate: Gaussian noise on the true state ``latency`` s old."""
+
+    position_std: _noise("m") = 0.0
+    heading_std: _noise("rad") = 0.0
+    velocity_std: _noise("m/s") = 0.0  # (and rad/s for omega)
+    latency: _latency() = 0.0
+
+
+class Perception(Section):
+    obstacles: ObstaclePerception = ObstaclePerception()
+    robot: RobotPerception = RobotPerception()
+
+
+class Actuation(Section):
+    delay: _latency() = 0.0  # s from the filter's output to the actuators (zero-order hold)
+
+
 class Scenario(Section):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_\-]+$")]
     description: str = ""
@@ -202,10 +243,24 @@ class Scenario(Section):
     filter: FilterSpec = FilterSpec()
     obstacles: Annotated[list[ObstacleSpec], Field(max_length=MAX_OBSTACLES)] = []
     expect: Expect | None = None  # optional: users write scenes to find out what happens
-    noise: Noise = Noise()
+    noise: Noise = Noise()  # the same as perception.robot's noise (kept for older files)
+    perception: Perception = Perception()
+    actuation: Actuation = Actuation()
     seed: Annotated[int, Field(ge=0)] = 0
 
     # -- domain objects ------------------------------------------------------
+    @property
+    def robot_perception(self) -> RobotPerception:
+        """``perception.robot``, with the noise of the older ``noise:`` section when that is set."""
+        r = self.perception.robot
+        if self.noise != Noise():
+            return r.model_copy(update=self.noise.model_dump())
+        return r
+
+    def delay_ticks(self, seconds: float) -> int:
+        """A latency (s) in whole control ticks."""
+        return int(round(seconds * self.control_hz))
+
     def obstacle_field(self) -> ObstacleField:
         return ObstacleField([_obstacle(o) for o in self.obstacles])
 
@@ -278,6 +333,13 @@ def cross_field_problems(scn: Scenario) -> list[str]:
                    f"{1.0 / scn.control_hz:g} s")
     if scn.robot != "diff_drive_4x4" and scn.initial.omega != 0.0:
         out.append(f"initial.omega: applies to diff_drive_4x4 only, not {scn.robot}")
+    if scn.noise != Noise() and scn.perception.robot.model_dump(exclude={"latency"}) != RobotPerception().model_dump(exclude={"latency"}):
+        out.append("noise: set the robot's noise in perception.robot or in noise, not both")
+    for path, value in (("perception.robot.latency", scn.perception.robot.latency), ("actuation.delay", scn.actuation.delay)):
+        ticks = value * scn.control_hz
+        if abs(ticks - round(ticks)) > 1e-6:
+            out.append(f"{path}: {value:g} s is not a whole number of control periods (1/control_hz = "
+                       f"{1.0 / scn.control_hz:g} s); delays are exact to the tick")
     return out + initial_contacts(scn)
 
 

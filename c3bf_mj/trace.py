@@ -32,6 +32,9 @@ class Trace:
     obstacle_c: np.ndarray  # (T, k, 2) obstacle centres
     obstacle_yaw: np.ndarray  # (T, k) rad
     qpos: np.ndarray  # (T, nq) the robot model's joint positions (for drawing its bodies)
+    obstacle_c_hat: np.ndarray  # (ticks, k, 2) the obstacle centres the filter saw (= truth without a tracker)
+    obstacle_cd_hat: np.ndarray  # (ticks, k, 2) m/s, their velocities
+    obstacle_sigma: np.ndarray  # (ticks, k) m, the tracker's position standard deviation (0: exact)
 
     @classmethod
     def allocate(cls, ticks: int, n: int, m: int, k: int, nq: int) -> "Trace":
@@ -55,6 +58,9 @@ class Trace:
             obstacle_c=np.zeros((T, k, 2)),
             obstacle_yaw=np.zeros((T, k)),
             qpos=np.zeros((T, nq)),
+            obstacle_c_hat=np.zeros((ticks, k, 2)),
+            obstacle_cd_hat=np.zeros((ticks, k, 2)),
+            obstacle_sigma=np.zeros((ticks, k)),
         )
 
     def truncated(self, ticks: int) -> "Trace":

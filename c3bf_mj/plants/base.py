@@ -28,8 +28,9 @@ class Plant(ABC):
         """The true state x (n,) in the control model's layout."""
 
     @abstractmethod
-    def apply(self, u: np.ndarray, t: float, dt: float) -> None:
-        """Advance from time t (s) by dt (s) with the model input u (m,) held."""
+    def apply(self, u: np.ndarray, t: float, dt: float, estimate: np.ndarray | None = None) -> None:
+        """Advance from time t (s) by dt (s) with the model input u (m,) held; ``estimate`` (n,)
+        is the state the low-level drives track with (the true state when None)."""
 
     @abstractmethod
     def qpos(self) -> np.ndarray:

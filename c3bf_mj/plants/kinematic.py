@@ -24,7 +24,7 @@ class KinematicPlant(Plant):
     def state(self):
         return self.x.copy()
 
-    def apply(self, u, t, dt):
+    def apply(self, u, t, dt, estimate=None):
         h = dt / self.substeps
         for _ in range(self.substeps):
             self.x = self.model.step(self.x, u, h)

@@ -154,8 +154,8 @@ class MujocoPlant(Plant):
     def qpos(self):
         return self.d.qpos.copy()
 
-    def apply(self, u, t, dt):
-        self.drive(u, self.state(), dt, self.d)
+    def apply(self, u, t, dt, estimate=None):
+        self.drive(u, self.state() if estimate is None else estimate, dt, self.d)
         self._log_step()
         self.mj.mj_step2(self.m, self.d)
         for j in range(1, self.substeps):

@@ -1,0 +1,71 @@
+"""Stress files and robustness curves (issue 11): validation, common random numbers, the report."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from c3bf_mj.errors import ScenarioError
+from c3bf_mj.stress import Job, execute, load_stress, write_robustness_md
+from conftest import ROOT
+
+STRESS = sorted((ROOT / "scenarios" / "stress").glob("*.yaml"))
+
+
+def _spec(tmp_path, body: str):
+    f = tmp_path / "s.yaml"
+    f.write_text(body.replace("SCN", str(ROOT / "scenarios")))
+    return f
+
+
+GOOD = """name: tiny
+perturbation: perception.obstacles.position_std
+levels: [0.0, 0.1]
+fixed: {perception.obstacles.type: tracker}
+bases: {point_mass: [SCN/point_mass_overtaking.yaml, SCN/point_mass_turning.yaml]}
+runs: 2
+plant: kinematic
+jitter: {initial.y: {normal: [0.0, 0.05]}}
+"""
+
+
+@pytest.mark.parametrize("path", STRESS, ids=[p.stem for p in STRESS])
+def test_every_shipped_stress_file_validates_every_level(path):
+    s = load_stress(path)
+    assert len(s.spec.levels) >= 4 and s.spec.runs >= 100 and len(s.bases) == 3
+    assert all(len(b) >= 3 for b in s.bases.values())
+
+
+def test_runs_share_their_scene_across_levels_and_policies(tmp_path):
+    s = load_stress(_spec(tmp_path, GOOD))
+    a = s.scenario(Job("point_mass", 0, "fixed", 1))[1]
+    b = s.scenario(Job("point_mass", 1, "uncertainty", 1))[1]
+    assert a.initial == b.initial and a.seed == b.seed
+    assert a.perception.obstacles.position_std == 0.0 and b.perception.obstacles.position_std == 0.1
+    assert b.filter.margin_policy == "uncertainty" and a.perception.obstacles.type == "tracker"
+    assert s.scenario(Job("point_mass", 0, "fixed", 0))[0] == "point_mass_overtaking"
+    assert s.scenario(Job("point_mass", 0, "fixed", 1))[0] == "point_mass_turning"
+
+
+def test_a_tiny_stress_run_writes_rows_and_the_report(tmp_path):
+    s = load_stress(_spec(tmp_path, GOOD))
+    path = execute(s, tmp_path / "out", workers=1, progress=False)
+    rows = list(csv.DictReader(path.open()))
+    assert len(rows) == 2 * 2 * 2 and all(r["status"] == "ok" for r in rows)
+    md = write_robustness_md(tmp_path / "out").read_text()
+    assert "## tiny: `perception.obstacles.position_std`" in md and "| point_mass | 0.1 | uncertainty | 2 |" in md
+
+
+@pytest.mark.parametrize("edit,fragment", [
+    (lambda t: t.replace("point_mass: [", "tank: ["), "unknown robot 'tank'"),
+    (lambda t: t.replace("levels: [0.0, 0.1]", "levels: [0.0, -0.1]"), "perception.obstacles.position_std"),
+    (lambda t: t.replace("perturbation: perception.obstacles.position_std", "perturbation: obstacles[3].name"),
+     "obstacles[3].name"),
+    (lambda t: t.replace("runs: 2", "runs: 0"), "runs"),
+    (lambda t: t + "policies: [fixed, paranoid]\n", "paranoid"),
+    (lambda t: t.replace("point_mass_turning.yaml", "unicycle_turning.yaml"), "is a scene for 'diff_drive_4x4'"),
+])
+def test_bad_stress_files_name_the_problem(tmp_path, edit, fragment):
+    with pytest.raises(ScenarioError, match=fragment.replace("[", r"\[").replace(".", r"\.")):
+        load_stress(_spec(tmp_path, edit(GOOD)))
