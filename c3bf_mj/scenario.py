@@ -189,6 +189,26 @@ class Noise(Section):
     velocity_std: _noise("m/s") = 0.0  # (and rad/s for omega)
 
 
+class Mismatch(Section):
+    """MuJoCo plant only: the robot model differs from the nominal one; the filter's
+    control model and the drives stay nominal. Exactly what each scale changes in
+    the compiled MjModel: ``c3bf_mj.plants.mismatch.apply_mismatch``. Which robots
+    each applies to: ``c3bf_mj.plants.mismatch.APPLIES_TO``."""
+
+    mass_scale: Annotated[Positive, Field(ge=0.1, le=10.0)] = 1.0  # every robot body's mass and inertia
+    friction_scale: Annotated[Positive, Field(ge=0.1, le=10.0)] = 1.0  # sliding friction, wheels and floor
+    #: wheel radius; 0.6..1.5: below 0.6 the car's chassis plate reaches the floor, beyond 1.87 the UGV's wheels overlap
+    wheel_radius_scale: Annotated[Positive, Field(ge=0.6, le=1.5)] = 1.0
+    #: the car's steering servo runs this many times slower; 0.5..10: below 0.5 the servo (time constant
+    #: 32 ms at 1.0) is too fast for the 2 ms physics step and overshoots on the floor
+    steering_lag_scale: Annotated[Positive, Field(ge=0.5, le=10.0)] = 1.0
+
+    @property
+    def is_nominal(self) -> bool:
+        """Every scale 1.0: the plant leaves the compiled model untouched."""
+        return all(v == 1.0 for v in self.model_dump().values())
+
+
 class Scenario(Section):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_\-]+$")]
     description: str = ""
@@ -204,6 +224,7 @@ class Scenario(Section):
     expect: Expect | None = None  # optional: users write scenes to find out what happens
     noise: Noise = Noise()
     seed: Annotated[int, Field(ge=0)] = 0
+    mismatch: Mismatch = Mismatch()
 
     # -- domain objects ------------------------------------------------------
     def obstacle_field(self) -> ObstacleField:
@@ -278,6 +299,9 @@ def cross_field_problems(scn: Scenario) -> list[str]:
                    f"{1.0 / scn.control_hz:g} s")
     if scn.robot != "diff_drive_4x4" and scn.initial.omega != 0.0:
         out.append(f"initial.omega: applies to diff_drive_4x4 only, not {scn.robot}")
+    from c3bf_mj.plants.mismatch import mismatch_problems
+
+    out += mismatch_problems(scn.mismatch, scn.robot, scn.plant)
     return out + initial_contacts(scn)
 
 
