@@ -10,9 +10,15 @@ remaining physics steps of the control period with ``mj_step``, checking
 integration). The last ``measure`` checks the final state, so every physics
 state visited is checked exactly once. Signed clearance comes from
 ``mj_geomDistance`` between every robot geom and every obstacle geom.
+
+A scenario's ``mismatch`` changes the compiled model (``plants/mismatch.py``)
+while the drive is built from the nominal one (its wheel radius and mass); with
+every scale 1.0 the model is the compiled one, untouched.
 """
 
 from __future__ import annotations
+
+import copy
 
 import numpy as np
 
@@ -20,6 +26,7 @@ from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.plants.base import Measurement, Plant
 from c3bf_mj.plants.drives import AckermannDrive, ForceDrive, SkidSteerDrive
+from c3bf_mj.plants.mismatch import apply_mismatch
 from c3bf_mj.plants.world import compose_world, obstacle_body_name
 from c3bf_mj.robots import OBSTACLE_BIT, RobotSpec
 
@@ -37,6 +44,11 @@ class MujocoPlant(Plant):
         self.spec, self.model = spec, model
         self.field = scn.obstacle_field()
         self.m = compose_world(spec, self.field, scn.physics_dt)
+        #: the model the drive is tuned on: the compiled one, before any mismatch
+        self.nominal_m = self.m
+        if not scn.mismatch.is_nominal:
+            self.nominal_m = copy.copy(self.m)
+            apply_mismatch(self.m, spec, scn.mismatch)
         self.d = mujoco.MjData(self.m)
         period = 1.0 / scn.control_hz
         self.substeps = int(round(period / scn.physics_dt))
@@ -62,20 +74,21 @@ class MujocoPlant(Plant):
         self._moving = np.flatnonzero(self.field.moving)
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
                        for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro")}
-        self.drive = self._make_drive()
+        self.drive = self._make_drive(self.nominal_m)
         self._fromto = np.zeros(6)
         self.step_log: list | None = None
         self._contacts = 0
         self._set_initial_state(np.asarray(x0, dtype=float))
 
     # -- set-up ----------------------------------------------------------------
-    def _make_drive(self):
+    def _make_drive(self, m):
+        """The drive for this robot kind, its radius, track and mass read from model ``m``."""
         s = self.spec
         if s.kind == "unicycle":
-            return SkidSteerDrive(self.m, s.speed_range, s.yaw_rate_max, skid_factor_of(self.m))
+            return SkidSteerDrive(m, s.speed_range, s.yaw_rate_max, skid_factor_of(m))
         if s.kind == "bicycle":
-            return AckermannDrive(self.m, self.model, s.speed_range, s.delta_max)
-        return ForceDrive(self.m)
+            return AckermannDrive(m, self.model, s.speed_range, s.delta_max)
+        return ForceDrive(m)
 
     def _set_initial_state(self, x0):
         mj, m, d = self.mj, self.m, self.d
