@@ -183,12 +183,6 @@ class Expect(Section):
     collides_unfiltered: bool = True
 
 
-class Noise(Section):
-    position_std: _noise("m") = 0.0
-    heading_std: _noise("rad") = 0.0
-    velocity_std: _noise("m/s") = 0.0  # (and rad/s for omega)
-
-
 class Mismatch(Section):
     """MuJoCo plant only: the robot model differs from the nominal one; the filter's
     control model and the drives stay nominal. Exactly what each scale changes in
@@ -207,6 +201,12 @@ class Mismatch(Section):
     def is_nominal(self) -> bool:
         """Every scale 1.0: the plant leaves the compiled model untouched."""
         return all(v == 1.0 for v in self.model_dump().values())
+
+
+class Noise(Section):
+    position_std: _noise("m") = 0.0
+    heading_std: _noise("rad") = 0.0
+    velocity_std: _noise("m/s") = 0.0  # (and rad/s for omega)
 
 
 class Scenario(Section):
@@ -285,6 +285,9 @@ def cross_field_problems(scn: Scenario) -> list[str]:
     out = []
     if scn.reference.type == "stanley" and scn.robot != "ackermann_1_10":
         out.append(f"reference.type: 'stanley' steers a car (robot ackermann_1_10), not {scn.robot}; valid here: 'velocity_p'")
+    from c3bf_mj.plants.mismatch import mismatch_problems
+
+    out += mismatch_problems(scn.mismatch, scn.robot, scn.plant)
     names = [o.name for o in scn.obstacles]
     for i, n in enumerate(names):
         if n in names[:i]:
@@ -299,9 +302,6 @@ def cross_field_problems(scn: Scenario) -> list[str]:
                    f"{1.0 / scn.control_hz:g} s")
     if scn.robot != "diff_drive_4x4" and scn.initial.omega != 0.0:
         out.append(f"initial.omega: applies to diff_drive_4x4 only, not {scn.robot}")
-    from c3bf_mj.plants.mismatch import mismatch_problems
-
-    out += mismatch_problems(scn.mismatch, scn.robot, scn.plant)
     return out + initial_contacts(scn)
 
 
