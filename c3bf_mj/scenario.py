@@ -187,6 +187,26 @@ class Expect(Section):
     collides_unfiltered: bool = True
 
 
+class Mismatch(Section):
+    """MuJoCo plant only: the robot model differs from the nominal one; the filter's
+    control model and the drives stay nominal. Exactly what each scale changes in
+    the compiled MjModel: ``c3bf_mj.plants.mismatch.apply_mismatch``. Which robots
+    each applies to: ``c3bf_mj.plants.mismatch.APPLIES_TO``."""
+
+    mass_scale: Annotated[Positive, Field(ge=0.1, le=10.0)] = 1.0  # every robot body's mass and inertia
+    friction_scale: Annotated[Positive, Field(ge=0.1, le=10.0)] = 1.0  # sliding friction, wheels and floor
+    #: wheel radius; 0.6..1.5: below 0.6 the car's chassis plate reaches the floor, beyond 1.87 the UGV's wheels overlap
+    wheel_radius_scale: Annotated[Positive, Field(ge=0.6, le=1.5)] = 1.0
+    #: the car's steering servo runs this many times slower; 0.5..10: below 0.5 the servo (time constant
+    #: 32 ms at 1.0) is too fast for the 2 ms physics step and overshoots on the floor
+    steering_lag_scale: Annotated[Positive, Field(ge=0.5, le=10.0)] = 1.0
+
+    @property
+    def is_nominal(self) -> bool:
+        """Every scale 1.0: the plant leaves the compiled model untouched."""
+        return all(v == 1.0 for v in self.model_dump().values())
+
+
 class Noise(Section):
     position_std: _noise("m") = 0.0
     heading_std: _noise("rad") = 0.0
@@ -247,6 +267,7 @@ class Scenario(Section):
     perception: Perception = Perception()
     actuation: Actuation = Actuation()
     seed: Annotated[int, Field(ge=0)] = 0
+    mismatch: Mismatch = Mismatch()
 
     # -- domain objects ------------------------------------------------------
     @property
@@ -319,6 +340,9 @@ def cross_field_problems(scn: Scenario) -> list[str]:
     out = []
     if scn.reference.type == "stanley" and scn.robot != "ackermann_1_10":
         out.append(f"reference.type: 'stanley' steers a car (robot ackermann_1_10), not {scn.robot}; valid here: 'velocity_p'")
+    from c3bf_mj.plants.mismatch import mismatch_problems
+
+    out += mismatch_problems(scn.mismatch, scn.robot, scn.plant)
     names = [o.name for o in scn.obstacles]
     for i, n in enumerate(names):
         if n in names[:i]:
