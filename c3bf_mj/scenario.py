@@ -300,11 +300,17 @@ class Scenario(Section):
         return int(round(self.duration * self.control_hz))
 
     def with_overrides(self, **changes: Any) -> "Scenario":
-        """A copy with top-level fields replaced (``plant``, ``filter_type``)."""
+        """A copy with top-level fields replaced (``plant``, ``filter_type``); the cross-field
+        checks run again (ScenarioError, e.g. a mismatch section overridden onto the kinematic plant)."""
         update = dict(changes)
         if "filter_type" in update:
             update["filter"] = self.filter.model_copy(update={"type": update.pop("filter_type")})
-        return self.model_copy(update=update)
+        out = self.model_copy(update=update)
+        problems = cross_field_problems(out) if update else []
+        if problems:
+            raise ScenarioError(f"{self.name} with {', '.join(f'{k}={v}' for k, v in changes.items())}: "
+                                + "; ".join(problems))
+        return out
 
 
 def _obstacle(spec: ObstacleSpec) -> Obstacle:

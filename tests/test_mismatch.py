@@ -377,3 +377,15 @@ def test_range_ends_simulate_without_warnings(robot, field, value):
     xs = _drive(plant, dt, u, 1.0)
     assert np.isfinite(xs).all()
     assert plant.warnings() == {}
+
+
+def test_plant_override_onto_kinematic_is_checked_again(tmp_path, capsys):
+    from c3bf_mj.cli import main
+    from conftest import ROOT
+
+    f = tmp_path / "m.yaml"
+    f.write_text((ROOT / "scenarios" / "unicycle_turning.yaml").read_text() + "mismatch: {mass_scale: 2.0}\n")
+    assert main(["run", str(f), "--plant", "kinematic", "--no-record", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "mismatch" in err and err.count("\n") == 1
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())

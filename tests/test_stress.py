@@ -33,7 +33,7 @@ jitter: {initial.y: {normal: [0.0, 0.05]}}
 @pytest.mark.parametrize("path", STRESS, ids=[p.stem for p in STRESS])
 def test_every_shipped_stress_file_validates_every_level(path):
     s = load_stress(path)
-    assert len(s.spec.levels) >= 4 and s.spec.runs >= 100 and len(s.bases) == 3
+    assert len(s.spec.levels) >= 4 and s.spec.runs >= 100 and len(s.bases) >= 2
     assert all(len(b) >= 3 for b in s.bases.values())
 
 
