@@ -269,11 +269,11 @@ def _interrupt_after(monkeypatch, n: int, exc: BaseException) -> None:
     apply = kinematic.KinematicPlant.apply
     calls = {"n": 0}
 
-    def failing(self, u, t, dt):
+    def failing(self, *args, **kwargs):  # apply(u, t, dt[, estimate])
         calls["n"] += 1
         if calls["n"] > n:
             raise exc
-        return apply(self, u, t, dt)
+        return apply(self, *args, **kwargs)
 
     monkeypatch.setattr(kinematic.KinematicPlant, "apply", failing)
 
