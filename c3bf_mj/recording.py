@@ -28,14 +28,21 @@ Entity paths (``<obs>`` is an obstacle's name, ``<body>`` / ``<geom>`` MuJoCo na
 ``top/robot/footprint``                         static    footprint polygon in the body frame (LineStrips2D)
 ``top/robot/sensing``                           static    sensing circle about the reference point
 ``top/obstacles/<obs>``                         instant   obstacle pose (Transform3D) + static outline
-``top/cones/<obs>``                             tick      sensed obstacle: cone edges + circle of radius r
-``top/cones/<obs>/minus_v_rel``                 tick      -v_rel from the apex (Arrows2D)
+``top/cones/<obs>``                             tick      sensed obstacle as the filter saw it (estimate):
+                                                          cone edges + circle of the radius r it used
+``top/cones/<obs>/minus_v_rel``                 tick      -v_rel = v_ref - estimated c' from the apex (Arrows2D)
+``top/estimates/<obs>``                         tick      tracker only, once sensed: estimated centre (Points2D)
+``top/estimates/<obs>/velocity``                tick      tracker only: estimated c' x 1 s from the centre (Arrows2D)
+``top/estimates/<obs>/two_sigma_max_axis``      tick      tracker only: circle of radius 2 sigma about the estimate,
+                                                          sigma = sqrt(largest eigenvalue of the position covariance)
 ``top/reference_path``, ``top/trail``           static    as in 3D (the trail at finish)
 ``plots/h/<obs>``                               tick      h (every tick, sensed or not)
 ``plots/sensed``, ``plots/lg_norm``             tick      per obstacle: 1 if sensed; ``|Lg h|``
 ``plots/input/<u>``                             tick      two series: ``<u>_ref`` and ``<u>*``
 ``plots/slack``, ``plots/filter_us``            tick      QP slack; rows + QP wall time (µs)
 ``plots/qp/active``, ``plots/qp/status``        tick      1 if the QP changed clip(u_ref); STATUS_CODES
+``plots/estimate_error/<obs>``                  tick      tracker only, once sensed: |c_hat - c| (m)
+``plots/sigma/<obs>``                           tick      tracker only, once sensed: the tracker's sigma (m)
 ``plots/clearance/<obs>``                       instant   signed clearance robot geometry - obstacle (m)
 ``plots/contacts``, ``plots/speed``             instant   penetrating physics steps; signed speed (m/s)
 ``plots/steering/beta``, ``.../delta``          tick      car only: applied beta and delta (rad)
@@ -44,6 +51,12 @@ Entity paths (``<obs>`` is an obstacle's name, ``<body>`` / ``<geom>`` MuJoCo na
 ==============================================  ========  ==========================================
 
 "instant" rows are the trace's T = ticks + 1 instants, "tick" rows its control ticks.
+The cones are drawn from what the filter saw (``obstacle_c_hat``, ``obstacle_cd_hat`` and,
+with ``filter.margin_policy: uncertainty``, the grown radius): with ``ground_truth``
+perception that is the truth. The ``top/estimates`` and ``plots/estimate_error``,
+``plots/sigma`` entities exist only with ``perception.obstacles.type: tracker``, and have
+rows only on ticks where the obstacle is known: sensed now or at an earlier tick (before
+its first measurement the trace holds the true centre as a placeholder).
 """
 
 from __future__ import annotations
@@ -59,8 +72,8 @@ import numpy as np
 
 from c3bf_mj.errors import ModelError
 from c3bf_mj.geometry import ellipse_polygon
-from c3bf_mj.obstacles import Circle, ConstantVelocity, Static, Waypoints
-from c3bf_mj.runner import TraceSink, make_controller, scenario_yaml, versions
+from c3bf_mj.obstacles import Circle
+from c3bf_mj.runner import TraceSink, inflate, make_controller, scenario_yaml, versions
 from c3bf_mj.safety_filter import STATUS_CODES
 from c3bf_mj.signals import deferred
 
@@ -79,6 +92,9 @@ ARROW_RGBA = (150, 60, 200, 255)
 FOOTPRINT_RGBA = (235, 235, 235, 255)
 PATH_RGBA = (120, 120, 120, 255)
 TRAIL_RGBA = (40, 90, 200, 255)
+ESTIMATE_RGBA = (0, 175, 215, 255)  # tracker estimates: centre, velocity, 2 sigma circle
+SIGMA_RGBA = (0, 175, 215, 170)
+ESTIMATE_ARROW_S = 1.0  # s of travel the estimated-velocity arrow shows
 SERIES = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
 CIRCLE_N = 48  # segments of drawn circles
 
@@ -204,6 +220,7 @@ class _Scene:
         self.sensing = float(scn.filter.sensing_radius)
         self.input_names = list(self.model.input_names)
         self.car = spec.kind == "bicycle"
+        self.tracking = scn.perception.obstacles.type == "tracker"
         # the robot's own model (robot.xml): the qpos layout of the trace (the floor is drawn here)
         self.mj = mujoco
         self.m = mujoco.MjModel.from_xml_path(str(spec.model_path))
@@ -262,6 +279,9 @@ class _Scene:
         ]
         if self.car:
             plots.append(rrb.TimeSeriesView(origin="plots/steering", name="beta and delta (rad)"))
+        if self.tracking and self.k:
+            plots.append(rrb.TimeSeriesView(origin="plots", contents=["plots/estimate_error/**", "plots/sigma/**"],
+                                            name="tracker: |c_hat - c| and sigma (m)"))
         scene = rrb.Vertical(
             rrb.Tabs(
                 rrb.Spatial3DView(origin="world", name="3D scene"),
@@ -298,6 +318,12 @@ class _Scene:
                                                             draw_order=10.0), static=True)
             rec.log(f"top/cones/{name}", rr.LineStrips2D.from_fields(draw_order=20.0), static=True)
             rec.log(f"top/cones/{name}/minus_v_rel", rr.Arrows2D.from_fields(draw_order=30.0), static=True)
+            if self.tracking:
+                est = f"top/estimates/{name}"
+                rec.log(est, rr.Points2D.from_fields(colors=[ESTIMATE_RGBA], radii=[0.05], draw_order=22.0), static=True)
+                rec.log(f"{est}/velocity", rr.Arrows2D.from_fields(colors=[ESTIMATE_RGBA], draw_order=22.0), static=True)
+                rec.log(f"{est}/two_sigma_max_axis", rr.LineStrips2D.from_fields(colors=[SIGMA_RGBA], draw_order=21.0),
+                        static=True)
         rec.log("meta/scenario", rr.TextDocument(f"```yaml\n{yaml_text}```", media_type="text/markdown"), static=True)
         # floor: a slab under the region the run can reach, with a 1 m grid
         lo, hi = self._extent()
@@ -331,6 +357,11 @@ class _Scene:
             col = SERIES[i % len(SERIES)]
             rec.log(f"plots/h/{name}", rr.SeriesLines(names=[f"h {name}"], colors=[col]), static=True)
             rec.log(f"plots/clearance/{name}", rr.SeriesLines(names=[f"clearance {name}"], colors=[col]), static=True)
+            if self.tracking:
+                rec.log(f"plots/estimate_error/{name}", rr.SeriesLines(names=[f"|c_hat - c| {name}"], colors=[col]),
+                        static=True)
+                rec.log(f"plots/sigma/{name}", rr.SeriesLines(names=[f"sigma {name}"], colors=[col], widths=[1.0]),
+                        static=True)
         if self.k:
             cols = [SERIES[i % len(SERIES)] for i in range(self.k)]
             rec.log("plots/sensed", rr.SeriesLines(names=[f"sensed {n}" for n in self.obs_names], colors=cols), static=True)
@@ -472,12 +503,15 @@ class _Scene:
         x_hat = tr.x_hat[lo:hi]
         apex = _reference_points(self.model, x_hat)  # (n, 2)
         if self.k:
+            # the cones the filter saw: estimated centres and velocities, the radii it used
             v_ref = _reference_velocities(self.model, x_hat)
-            cd = _obstacle_velocities(self.field, t)  # (n, k, 2)
+            c, cd = tr.obstacle_c_hat[lo:hi], tr.obstacle_cd_hat[lo:hi]  # (n, k, 2)
+            r = cone_radii(self.scn, self.r, c, cd, tr.obstacle_sigma[lo:hi], apex, v_ref)  # (n, k)
             for i, name in enumerate(self.obs_names):
-                self._cone(rec, idx, name, apex, v_ref, tr.obstacle_c[lo:hi, i], cd[:, i], self.r[i],
-                           tr.sensed[lo:hi, i], tr.h[lo:hi, i])
+                self._cone(rec, idx, name, apex, v_ref, c[:, i], cd[:, i], r[:, i], tr.sensed[lo:hi, i], tr.h[lo:hi, i])
                 send(f"plots/h/{name}", idx, rr.Scalars.columns(scalars=tr.h[lo:hi, i]))
+            if self.tracking:
+                self._estimates(rec, tr, lo, hi)
             send("plots/sensed", idx, rr.Scalars.columns(scalars=tr.sensed[lo:hi].astype(float)))
             send("plots/lg_norm", idx, rr.Scalars.columns(scalars=tr.lg_norm[lo:hi]))
         for j, name in enumerate(self.input_names):
@@ -493,8 +527,8 @@ class _Scene:
             send("plots/steering/delta", idx, rr.Scalars.columns(scalars=self.model.delta_from_beta(beta)))
 
     def _cone(self, rec, idx, name, apex, v_ref, c, cd, r, sensed, h) -> None:
-        """Rows of one obstacle's cone: edges [T1', apex, T2'] and the circle of radius r
-        when sensed (the edges only outside the circle), -v_rel from the apex."""
+        """Rows of one obstacle's cone: edges [T1', apex, T2'] and the circle of radius r (n,)
+        about c when sensed (the edges only outside the circle), -v_rel from the apex."""
         import rerun as rr
 
         p = c - apex
@@ -508,7 +542,7 @@ class _Scene:
         edges = np.stack([apex + reach[:, None] * e1, apex, apex + reach[:, None] * e2], axis=1)  # (n, 3, 2)
         # per sensed row: the edges (only when outside the circle), then the circle
         S = np.flatnonzero(sensed)
-        circle = _closed(c[S, None, :] + r * self.unit_circle[None])  # (s, N + 1, 2)
+        circle = _closed(c[S, None, :] + r[S, None, None] * self.unit_circle[None])  # (s, N + 1, 2)
         o = outside[S]
         ne, nc = edges.shape[1], circle.shape[1]
         pts = np.concatenate([edges[S], circle], axis=1)  # (s, ne + nc, 2)
@@ -528,6 +562,30 @@ class _Scene:
         rec.send_columns(f"top/cones/{name}/minus_v_rel", idx, rr.Arrows2D.columns(
             origins=apex[sensed], vectors=-v_rel[sensed],
             colors=np.tile(ARROW_RGBA, (int(m.sum()), 1)).astype(np.uint8)).partition(m))
+
+    def _estimates(self, rec, tr, lo: int, hi: int) -> None:
+        """Tracker estimates of ticks [lo, hi), on the rows where each obstacle is known."""
+        import rerun as rr
+
+        send = rec.send_columns
+        known = known_ticks(tr.sensed, lo, hi)
+        c_hat, cd_hat, sigma = tr.obstacle_c_hat[lo:hi], tr.obstacle_cd_hat[lo:hi], tr.obstacle_sigma[lo:hi]
+        err = np.linalg.norm(c_hat - tr.obstacle_c[lo:hi], axis=2)
+        t = tr.t[lo:hi]
+        for i, name in enumerate(self.obs_names):
+            rows = np.flatnonzero(known[:, i])
+            if not rows.size:
+                continue
+            idx = [rr.TimeColumn(TIMELINE, duration=t[rows])]
+            c = c_hat[rows, i]
+            est = f"top/estimates/{name}"
+            send(est, idx, rr.Points2D.columns(positions=c))
+            send(f"{est}/velocity", idx, rr.Arrows2D.columns(origins=c, vectors=ESTIMATE_ARROW_S * cd_hat[rows, i]))
+            ring = _closed(c[:, None, :] + 2.0 * sigma[rows, i, None, None] * self.unit_circle[None])
+            send(f"{est}/two_sigma_max_axis", idx,
+                 rr.LineStrips2D.columns(strips=_strips_from(ring.reshape(-1, 2), np.full(len(rows), ring.shape[1]))))
+            send(f"plots/estimate_error/{name}", idx, rr.Scalars.columns(scalars=err[rows, i]))
+            send(f"plots/sigma/{name}", idx, rr.Scalars.columns(scalars=sigma[rows, i]))
 
     # -- finish --------------------------------------------------------------------
     def log_final(self, rec, tr, summary: dict) -> None:
@@ -589,25 +647,25 @@ def _speeds(model, x: np.ndarray) -> np.ndarray:
     return np.array([model.speed(xi) for xi in x])
 
 
-def _obstacle_velocities(field, t: np.ndarray) -> np.ndarray:
-    """c'(t) (N, k, 2) of every obstacle at times t (N,)."""
-    out = np.zeros((len(t), len(field), 2))
-    for i, o in enumerate(field.obstacles):
-        mo = o.motion
-        if isinstance(mo, Static):
-            continue
-        if isinstance(mo, ConstantVelocity):
-            out[:, i] = mo.velocity
-        elif isinstance(mo, Waypoints):
-            pts = np.asarray(mo.points, dtype=float)
-            seg = np.searchsorted(pts[:, 0], t, side="right") - 1
-            ok = (t >= pts[0, 0]) & (t < pts[-1, 0])
-            seg = np.clip(seg, 0, len(pts) - 2)
-            v = np.diff(pts[:, 1:], axis=0) / np.diff(pts[:, 0])[:, None]
-            out[:, i] = np.where(ok[:, None], v[seg], 0.0)
-        else:
-            out[:, i] = [mo.state(float(tj))[1] for tj in t]
-    return out
+def cone_radii(scn, r: np.ndarray, c: np.ndarray, cd: np.ndarray, sigma: np.ndarray, apex: np.ndarray,
+               v_ref: np.ndarray) -> np.ndarray:
+    """The cone radii (N, k) the filter used: r (k,) = bounding + robot radius + margin, and with
+    ``filter.margin_policy: uncertainty`` grown as ``runner.inflate`` grows them (k sigma + closing
+    speed x latency), from the estimates c, cd (N, k, 2), sigma (N, k), apex and v_ref (N, 2)."""
+    from c3bf_mj.barriers import ObstacleStates
+
+    n, k = sigma.shape
+    out = np.broadcast_to(np.asarray(r, dtype=float), (n, k)).copy()
+    if scn.filter.margin_policy != "uncertainty" or not n * k:
+        return out
+    flat = ObstacleStates(c.reshape(-1, 2), cd.reshape(-1, 2), np.zeros((n * k, 2)), np.zeros(n * k))
+    grown = inflate(flat, scn, sigma.reshape(-1), np.repeat(apex, k, axis=0), np.repeat(v_ref, k, axis=0)).radius
+    return out + grown.reshape(n, k)
+
+
+def known_ticks(sensed: np.ndarray, lo: int, hi: int) -> np.ndarray:
+    """(hi - lo, k) bool: the obstacle is sensed at the tick or was at an earlier one."""
+    return np.logical_or.accumulate(sensed[lo:hi], axis=0) | sensed[:lo].any(axis=0)
 
 
 # -- geometry and arrow helpers ----------------------------------------------------------

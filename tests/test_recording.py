@@ -231,21 +231,6 @@ def test_vectorised_helpers_match_models(robot):
     np.testing.assert_allclose(np.abs(np.sum(fast[1] * slow[1], axis=-1)), 1.0, atol=1e-12)
 
 
-def test_obstacle_velocities_match_field():
-    data = yaml.safe_load(UNICYCLE.read_text())
-    data["obstacles"] = [
-        {"name": "w", "shape": {"type": "circle", "radius": 0.3},
-         "motion": {"type": "waypoints", "points": [[1.0, 0, -3], [2.0, 1, -3], [4.0, 1, -1]]}},
-        {"name": "s", "shape": {"type": "circle", "radius": 0.3}, "motion": {"type": "static", "position": [3, 3]}},
-        {"name": "c", "shape": {"type": "circle", "radius": 0.3},
-         "motion": {"type": "constant_velocity", "position": [0, 3], "velocity": [0.2, -0.1]}},
-    ]
-    scn = parse_scenario(data)
-    field = scn.obstacle_field()
-    t = np.arange(0, 5.0, 0.01)
-    np.testing.assert_allclose(recording._obstacle_velocities(field, t), [field.states(ti).cd for ti in t], atol=1e-12)
-
-
 # -- the command line -------------------------------------------------------------------------
 def _short_scenario(tmp_path: Path, src: Path = UNICYCLE, duration: float = 2.0) -> Path:
     data = yaml.safe_load(src.read_text())
