@@ -6,12 +6,18 @@
 - ``trajectory.png``: the robot's path, the obstacles' paths, and at 4 instants
   the robot footprint, the obstacles and (when sensed) their collision cones at
   the robot's reference point (like the paper's `fig: Python Unicycle Behaviours`
-  and `fig: Python Bicycle Behaviours`);
+  and `fig: Python Bicycle Behaviours`). The cones are the ones the filter used:
+  about the estimated centre, with the radius of the margin policy. With a
+  tracker (``perception.obstacles.type: tracker``) also the estimated track
+  (dashed, from the first tick the obstacle is sensed) and, at the 4 instants, the
+  circle of radius 2 sigma about the estimate (sigma: the largest axis);
 - ``h.png``: h over time per obstacle, red while the filter is active and blue
   while it is not; ticks where the obstacle is beyond the sensing radius (no row)
   are drawn faint (`fig: h_graphs of python simulations`);
 - ``beta.png`` (car only): the slip angle beta (reference and applied) and the
-  steering angle delta over time (`fig:python_sim2 beta plot`).
+  steering angle delta over time (`fig:python_sim2 beta plot`);
+- ``estimate.png`` (tracker only): per obstacle, the estimate error |c_hat - c|
+  and the tracker's sigma and 2 sigma over time, from the first tick it is sensed.
 
 Matplotlib (Agg backend) is an optional dependency: ``pip install "c3bf-mj[plots]"``.
 """
@@ -27,6 +33,7 @@ from c3bf_mj.errors import C3BFError
 
 NEEDED = ("summary.json", "trace.npz", "scenario.yaml")
 ACTIVE, INACTIVE = "#d62728", "#1f77b4"
+ESTIMATE = "#00a0c8"  # tracker estimates
 
 
 def _pyplot():
@@ -63,6 +70,7 @@ class _Run:
         self.model = self.spec.control_model(heading=self.scn.initial.theta)
         self.field = self.scn.obstacle_field()
         self.r = self.field.radius + self.spec.robot_radius + self.scn.filter.margin
+        self.tracking = self.scn.perception.obstacles.type == "tracker"
 
 
 def write_figures(folder: str | Path) -> list[Path]:
@@ -74,6 +82,8 @@ def write_figures(folder: str | Path) -> list[Path]:
     out = [_trajectory(plt, run, folder / "trajectory.png"), _h(plt, run, folder / "h.png")]
     if run.spec.kind == "bicycle":
         out.append(_beta(plt, run, folder / "beta.png"))
+    if run.tracking and len(run.field):
+        out.append(_estimate(plt, run, folder / "estimate.png"))
     return out
 
 
@@ -98,11 +108,12 @@ def snapshot_instants(run: _Run, count: int = 4) -> np.ndarray:
 
 
 def _trajectory(plt, run: _Run, path: Path) -> Path:
+    from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon
 
     from c3bf_mj.geometry import ellipse_polygon, transform
     from c3bf_mj.obstacles import Circle
-    from c3bf_mj.recording import _reference_points
+    from c3bf_mj.recording import _reference_points, _reference_velocities, cone_radii, known_ticks
     from c3bf_mj.runner import make_controller
 
     tr, scn, spec = run.trace, run.scn, run.spec
@@ -112,15 +123,26 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
         ax.plot(ref[:, 0], ref[:, 1], "--", color="0.55", lw=1, label="reference path")
     apex = _reference_points(run.model, tr.x)
     ax.plot(tr.x[:, 0], tr.x[:, 1], color="k", lw=1.5, label="robot path")
+    ticks = tr.u.shape[0]
+    known = known_ticks(tr.sensed, 0, ticks)
     for i, o in enumerate(run.field.obstacles):
-        ax.plot(tr.obstacle_c[:, i, 0], tr.obstacle_c[:, i, 1], ":", color="tab:red", lw=1)
+        ax.plot(tr.obstacle_c[:, i, 0], tr.obstacle_c[:, i, 1], ":", color="tab:red", lw=1,
+                label="obstacle path (true)" if run.tracking and i == 0 else None)
+        if run.tracking:
+            est = tr.obstacle_c_hat[known[:, i], i]
+            ax.plot(est[:, 0], est[:, 1], "--", color=ESTIMATE, lw=1,
+                    label="obstacle estimate (tracker)" if i == 0 else None)
+    # the cones the filter used: about the estimated centres, with the radii of its margin policy
+    c_hat = tr.obstacle_c_hat
+    radii = cone_radii(scn, run.r, c_hat, tr.obstacle_cd_hat, tr.obstacle_sigma,
+                       _reference_points(run.model, tr.x_hat), _reference_velocities(run.model, tr.x_hat))
     fp = spec.footprint
     body = _ring(fp.radius, 48) + fp.vertices[0] if len(fp.vertices) == 1 else fp.vertices
     shapes = [_ring(o.shape.radius, 64) if isinstance(o.shape, Circle) else ellipse_polygon(o.shape.c1, o.shape.c2)
               for o in run.field.obstacles]
     snaps = snapshot_instants(run)
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, len(snaps)))
-    ticks = tr.u.shape[0]
+    two_sigma = False
     for s, col in zip(snaps, colors):
         t = tr.t[s]
         pose = run.model.pose(tr.x[s])
@@ -132,7 +154,12 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
             k = min(s, ticks - 1)
             sensed = ticks > 0 and bool(tr.sensed[k, i])
             if sensed:
-                _cone(ax, apex[s], c, run.r[i], col)
+                _cone(ax, apex[s], c_hat[k, i], radii[k, i], col)
+            if run.tracking and ticks > 0 and known[k, i]:
+                ax.add_patch(CirclePatch(c_hat[k, i], 2.0 * tr.obstacle_sigma[k, i], fill=False, ls="-", ec=ESTIMATE,
+                                         lw=1.0, label=None if two_sigma else "2σ circle (largest axis) of the estimate"))
+                ax.plot(*c_hat[k, i], "+", color=ESTIMATE, ms=5)
+                two_sigma = True
         ax.annotate(f"t={t:.1f}s", apex[s], textcoords="offset points", xytext=(4, 6), fontsize=8, color=col)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
@@ -199,6 +226,43 @@ def _h(plt, run: _Run, path: Path) -> Path:
     s = run.summary
     axes[0, 0].set_title(f"{run.scn.name}: h per obstacle (min over sensed ticks {_fmt(s.get('min_h'))}); "
                          f"active fraction {_fmt(s.get('filter_active_fraction'))}", fontsize=9)
+    return _save(plt, fig, path)
+
+
+# -- estimate ----------------------------------------------------------------------------
+def _estimate(plt, run: _Run, path: Path) -> Path:
+    """|c_hat - c|, sigma and 2 sigma per obstacle over the ticks it is known (sensed now or before)."""
+    from c3bf_mj.recording import known_ticks
+
+    tr, scn = run.trace, run.scn
+    k = len(run.field)
+    ticks = tr.u.shape[0]
+    t = tr.t[:ticks]
+    known = known_ticks(tr.sensed, 0, ticks)
+    err = np.linalg.norm(tr.obstacle_c_hat - tr.obstacle_c[:ticks], axis=2)
+    fig, axes = plt.subplots(k, 1, figsize=(9, 2.3 * k + 0.7), dpi=120, sharex=True, squeeze=False)
+    for i, o in enumerate(run.field.obstacles):
+        ax = axes[i, 0]
+        m = known[:, i]
+        ax.set_ylabel(f"m  {o.name}")
+        if not m.any():
+            ax.text(0.5, 0.5, "never sensed", ha="center", va="center", transform=ax.transAxes)
+            continue
+        e, sg = np.where(m, err[:, i], np.nan), np.where(m, tr.obstacle_sigma[:, i], np.nan)
+        ax.fill_between(t, 0.0, 2.0 * sg, color="tab:orange", alpha=0.15, lw=0, label=r"0 to $2\sigma$")
+        ax.plot(t, sg, color="tab:orange", lw=0.9, label=r"$\sigma$ (largest axis)")
+        ax.plot(t, e, color=INACTIVE, lw=1.3, label=r"$|\hat c - c|$")
+        inside = float(np.mean(err[m, i] <= 2.0 * tr.obstacle_sigma[m, i]))
+        ax.set_title(f"{o.name}: error within 2σ on {100 * inside:.0f} % of the {int(m.sum())} ticks since first sensed "
+                     f"(≥ 86 % expected for a consistent filter)", fontsize=8)
+        ax.set_xlim(t[0], t[-1])
+        ax.set_ylim(bottom=0.0)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    axes[-1, 0].set_xlabel("time (s)")
+    p = scn.perception.obstacles
+    fig.suptitle(f"{scn.name}: tracker estimate error and σ ({p.rate_hz:g} Hz, {p.position_std:g} m noise, "
+                 f"{p.latency:g} s latency, {p.dropout:g} dropout)", fontsize=9)
     return _save(plt, fig, path)
 
 
