@@ -1,4 +1,4 @@
-"""c3bf-mj plot: the PNG figures of a finished run, for a unicycle and a car."""
+"""c3bf-mj plot: the PNG figures of a finished run, for a unicycle and a car; estimate.png with a tracker."""
 
 from __future__ import annotations
 
@@ -84,3 +84,38 @@ def test_missing_matplotlib_names_the_pip_command(tmp_path, monkeypatch, capsys)
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     assert main(["plot", str(folder)]) == 2
     assert "pip install" in capsys.readouterr().err
+
+
+def _short_run(tmp_path: Path, tracker: bool) -> Path:
+    """A 2.5 s kinematic UGV run with a cart ahead, its obstacle tracked or exact; its results folder."""
+    from c3bf_mj.runner import ResultFolder, run
+    from c3bf_mj.scenario import parse_scenario
+
+    data = {
+        "name": "tracked_figures", "robot": "diff_drive_4x4", "plant": "kinematic", "duration": 2.5,
+        "initial": {"x": 0.0, "y": 0.0, "theta": 0.0, "v": 1.0},
+        "reference": {"type": "velocity_p", "v_des": 1.0, "k1": 1.0, "k2": 1.0},
+        "filter": {"type": "c3bf", "gamma": 1.0, "sensing_radius": 5.0, "margin": 0.05},
+        "obstacles": [{"name": "cart", "shape": {"type": "circle", "radius": 0.3},
+                       "motion": {"type": "constant_velocity", "position": [4.0, 0.3], "velocity": [-0.2, 0.1]}}],
+    }
+    if tracker:
+        data["perception"] = {"obstacles": {"type": "tracker", "rate_hz": 5, "position_std": 0.1, "latency": 0.3}}
+    result = run(parse_scenario(data))
+    assert result.error is None
+    return ResultFolder(tmp_path / "results", "tracked_figures").commit(result)
+
+
+@pytest.mark.parametrize("tracker", [True, False], ids=["tracker", "ground_truth"])
+def test_estimate_figure_only_with_a_tracker(tmp_path, tracker):
+    from c3bf_mj.figures import write_figures
+
+    folder = _short_run(tmp_path, tracker)
+    written = {p.name for p in write_figures(folder)}
+    expected = {"trajectory.png", "h.png"} | ({"estimate.png"} if tracker else set())
+    assert written == expected
+    assert (folder / "estimate.png").exists() == tracker
+    if tracker:
+        w, h = _png_size(folder / "estimate.png")
+        assert w >= 600 and h >= 200, (w, h)
+        assert (folder / "estimate.png").stat().st_size > 10_000

@@ -1,6 +1,6 @@
 """recording.rrd read back with Rerun's own reader: entity paths, row counts on
-sim_time, h against the summary, robot poses against the trace; --no-record;
-interrupted runs leave a readable file."""
+sim_time, h against the summary, robot poses against the trace; tracker estimates
+and cones drawn from them; --no-record; interrupted runs leave a readable file."""
 
 from __future__ import annotations
 
@@ -209,6 +209,153 @@ def test_metadata(recorded):
     assert yaml.safe_load(rrd.static_text("/meta/scenario").split("```yaml", 1)[1].rsplit("```", 1)[0])["name"] == scn.name
     assert "rerun-sdk" in rrd.static_text("/meta/versions")
     assert rrd.reader.blueprints(), "the file carries a default blueprint"
+
+
+# -- obstacles seen through a tracker -----------------------------------------------------------
+def tracked_scene(tracker: bool = True, margin_policy: str = "fixed"):
+    """3 s, kinematic UGV; a cart ahead (sensed from the first measurement on) and a runner that
+    leaves the 5 m sensing radius after about 0.8 s (known, no longer sensed). The tracker is
+    coarse (5 Hz, 0.1 m noise, 0.3 s latency) so that estimate and truth differ visibly."""
+    data = {
+        "name": "tracked_short", "robot": "diff_drive_4x4", "plant": "kinematic", "duration": 3.0,
+        "initial": {"x": 0.0, "y": 0.0, "theta": 0.0, "v": 1.0},
+        "reference": {"type": "velocity_p", "v_des": 1.0, "k1": 1.0, "k2": 1.0},
+        "filter": {"type": "c3bf", "gamma": 1.0, "sensing_radius": 5.0, "margin": 0.05, "margin_policy": margin_policy},
+        "obstacles": [
+            {"name": "cart", "shape": {"type": "ellipse", "semi_axes": [0.4, 0.25], "height": 1.0},
+             "motion": {"type": "constant_velocity", "position": [4.0, 0.3], "velocity": [-0.2, 0.1]}},
+            {"name": "runner", "shape": {"type": "circle", "radius": 0.3},
+             "motion": {"type": "constant_velocity", "position": [3.0, 2.0], "velocity": [0.0, 3.0]}},
+        ],
+        "seed": 3,
+    }
+    if tracker:
+        data["perception"] = {"obstacles": {"type": "tracker", "rate_hz": 5, "position_std": 0.1, "latency": 0.3}}
+    return parse_scenario(data)
+
+
+@pytest.fixture(scope="module", params=["fixed", "uncertainty"])
+def tracked(request, tmp_path_factory):
+    scn = tracked_scene(margin_policy=request.param)
+    rrd = tmp_path_factory.mktemp("tracked") / "recording.rrd"
+    result = run(scn, recording.RecordingSink(rrd))
+    assert result.error is None
+    return scn, result, Rrd(rrd)
+
+
+def _circle_of(strip) -> tuple[np.ndarray, np.ndarray]:
+    """Centre (2,) and radii (N,) of a closed circle strip (N + 1 points, the first repeated)."""
+    p = np.array(strip, dtype=float)[:-1]
+    centre = p.mean(axis=0)
+    return centre, np.linalg.norm(p - centre, axis=1)
+
+
+def test_tracker_estimates_recorded_once_known(tracked):
+    scn, result, rrd = tracked
+    tr = result.trace
+    ticks = tr.u.shape[0]
+    known = np.logical_or.accumulate(tr.sensed, axis=0)
+    for i, name in enumerate(o.name for o in scn.obstacles):
+        rows = np.flatnonzero(known[:, i])
+        assert 0 < rows.size < ticks, "the first measurement arrives only after the 0.3 s latency"
+        t_expected = tr.t[rows] * 1e9
+        base = f"/top/estimates/{name}"
+        for entity, component in [(base, "Points2D:positions"), (f"{base}/velocity", "Arrows2D:vectors"),
+                                  (f"{base}/two_sigma_max_axis", "LineStrips2D:strips"),
+                                  (f"/plots/estimate_error/{name}", "Scalars:scalars"),
+                                  (f"/plots/sigma/{name}", "Scalars:scalars")]:
+            t, values = rrd.column(entity, component)
+            assert len(values) == rows.size, entity
+            assert np.abs(t - t_expected).max() <= 1.0, entity
+        c_hat, sigma = tr.obstacle_c_hat[rows, i], tr.obstacle_sigma[rows, i]
+        _, pos = rrd.column(base, "Points2D:positions")
+        np.testing.assert_allclose(np.array(pos)[:, 0], c_hat, atol=1e-5)  # float32 in the file
+        _, origins = rrd.column(f"{base}/velocity", "Arrows2D:origins")
+        _, vectors = rrd.column(f"{base}/velocity", "Arrows2D:vectors")
+        np.testing.assert_allclose(np.array(origins)[:, 0], c_hat, atol=1e-5)
+        np.testing.assert_allclose(np.array(vectors)[:, 0], recording.ESTIMATE_ARROW_S * tr.obstacle_cd_hat[rows, i],
+                                   atol=1e-5)
+        _, rings = rrd.column(f"{base}/two_sigma_max_axis", "LineStrips2D:strips")
+        for j in (0, rows.size // 2, -1):
+            centre, radii = _circle_of(rings[j][0])
+            np.testing.assert_allclose(centre, c_hat[j], atol=1e-5)
+            np.testing.assert_allclose(radii, 2.0 * sigma[j], atol=1e-5)
+        _, err = rrd.column(f"/plots/estimate_error/{name}", "Scalars:scalars")
+        np.testing.assert_allclose(np.array(err)[:, 0], np.linalg.norm(c_hat - tr.obstacle_c[rows, i], axis=1), atol=1e-12)
+        _, sg = rrd.column(f"/plots/sigma/{name}", "Scalars:scalars")
+        np.testing.assert_array_equal(np.array(sg)[:, 0], sigma)
+        assert (sigma > 0).all()
+    # the runner is still known (and drawn) after it has left the sensing radius
+    assert (known[:, 1] & ~tr.sensed[:, 1]).any()
+
+
+def test_cones_drawn_from_the_estimate(tracked):
+    """The logged cone's circle is centred on obstacle_c_hat (not on the truth), its radius is the
+    one the filter used (grown by runner.inflate under the uncertainty policy), its edges are
+    tangent to that circle, and -v_rel uses the estimated velocity."""
+    from c3bf_mj.barriers import ObstacleStates
+    from c3bf_mj.runner import inflate
+
+    scn, result, rrd = tracked
+    tr = result.trace
+    spec = load_robot(scn.robot)
+    model = spec.control_model(heading=scn.initial.theta)
+    field = scn.obstacle_field()
+    r0 = field.radius + spec.robot_radius + scn.filter.margin
+    i = 0  # the cart: sensed from its first measurement to the end
+    sensed = np.flatnonzero(tr.sensed[:, i])
+    assert sensed.size > 100
+    err = np.linalg.norm(tr.obstacle_c_hat[sensed, i] - tr.obstacle_c[sensed, i], axis=1)
+    assert err.max() > 0.05, "the scene must make estimate and truth differ"
+    _, strips = rrd.column("/top/cones/cart", "LineStrips2D:strips")
+    _, vectors = rrd.column("/top/cones/cart/minus_v_rel", "Arrows2D:vectors")
+    vectors = [v for v in vectors if len(v)]
+    edges_seen = 0
+    for n, j in enumerate(sensed):
+        c_hat, cd_hat = tr.obstacle_c_hat[j], tr.obstacle_cd_hat[j]
+        p_ref, v_ref = model.reference_point(tr.x_hat[j])[0], model.reference_velocity(tr.x_hat[j])[0]
+        r = r0.copy()
+        if scn.filter.margin_policy == "uncertainty":  # per tick, as the runner does it
+            obs = ObstacleStates(c_hat, cd_hat, np.zeros_like(c_hat), field.radius.copy())
+            r = inflate(obs, scn, tr.obstacle_sigma[j], p_ref, v_ref).radius + spec.robot_radius + scn.filter.margin
+        centre, radii = _circle_of(strips[j][-1])
+        np.testing.assert_allclose(centre, c_hat[i], atol=2e-5)
+        np.testing.assert_allclose(radii, r[i], atol=2e-5)
+        if len(strips[j]) == 2:  # outside the circle: [tip, apex, tip] tangent to it
+            tip1, apex, tip2 = np.array(strips[j][0], dtype=float)
+            np.testing.assert_allclose(apex, p_ref, atol=2e-5)
+            for tip in (tip1, tip2):
+                d = tip - apex
+                dist = abs(d[0] * (c_hat[i] - apex)[1] - d[1] * (c_hat[i] - apex)[0]) / np.linalg.norm(d)
+                assert abs(dist - r[i]) < 1e-4, (j, dist, r[i])
+            edges_seen += 1
+        np.testing.assert_allclose(vectors[n][0], -(cd_hat[i] - v_ref), atol=2e-5)
+    assert edges_seen > 100
+    if scn.filter.margin_policy == "uncertainty":
+        _, first = _circle_of(strips[sensed[0]][-1])
+        assert first.mean() > r0[i] + 0.05, "the grown radius is what is drawn"
+
+
+def test_no_estimates_with_ground_truth(recorded):
+    """Ground truth: no estimate entities, and the cone is about the true centre."""
+    scn, result, rrd = recorded
+    assert scn.perception.obstacles.type == "ground_truth"
+    extra = {e for e in rrd.entities if e.startswith(("/top/estimates", "/plots/estimate_error", "/plots/sigma"))}
+    assert not extra, sorted(extra)
+    tr = result.trace
+    name = scn.obstacles[0].name
+    _, strips = rrd.column(f"/top/cones/{name}", "LineStrips2D:strips")
+    for j in np.flatnonzero(tr.sensed[:, 0])[[0, -1]]:
+        np.testing.assert_allclose(_circle_of(strips[j][-1])[0], tr.obstacle_c[j, 0], atol=2e-5)
+
+
+def test_known_ticks_across_chunks():
+    sensed = np.zeros((10, 2), dtype=bool)
+    sensed[3, 0] = sensed[6:8, 1] = True
+    whole = recording.known_ticks(sensed, 0, 10)
+    np.testing.assert_array_equal(whole, np.logical_or.accumulate(sensed, axis=0))
+    np.testing.assert_array_equal(np.vstack([recording.known_ticks(sensed, a, b) for a, b in [(0, 4), (4, 7), (7, 10)]]),
+                                  whole)
 
 
 # -- helpers the sink vectorises, against the models' own methods ------------------------------
