@@ -349,6 +349,14 @@ def test_no_estimates_with_ground_truth(recorded):
         np.testing.assert_allclose(_circle_of(strips[j][-1])[0], tr.obstacle_c[j, 0], atol=2e-5)
 
 
+@pytest.mark.parametrize("tracker", [True, False])
+def test_blueprint_has_the_estimate_panel_only_with_a_tracker(tracker):
+    scn = tracked_scene(tracker=tracker)
+    grid = recording._Scene(scn, load_robot(scn.robot)).blueprint().root_container.contents[1]
+    names = [getattr(v, "name", None) for v in grid.contents]
+    assert ("tracker: |c_hat - c| and sigma (m)" in names) == tracker, names
+
+
 def test_known_ticks_across_chunks():
     sensed = np.zeros((10, 2), dtype=bool)
     sensed[3, 0] = sensed[6:8, 1] = True
