@@ -20,7 +20,8 @@ from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import StateError
 from c3bf_mj.evasion import Evasion
 from c3bf_mj.oracle import judge_contact
-from c3bf_mj.metrics import classify_behavior, quantiles_us
+from c3bf_mj import metrics
+from c3bf_mj.metrics import quantiles_us
 from c3bf_mj.plants import KinematicPlant, Plant
 from c3bf_mj.result_folder import ResultFolder, scenario_yaml  # noqa: F401  (re-exported)
 from c3bf_mj.robots import RobotSpec, load_robot
@@ -240,38 +241,50 @@ def _check_finite(x: np.ndarray, t: float) -> None:
 
 def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wall: float) -> dict:
     field = scn.obstacle_field()
-    speeds = np.array([model.speed(x) for x in tr.x])
     sensed_h = tr.h[tr.sensed]
-    behavior = classify_behavior(
-        tr.x[:, :2],
-        speeds,
-        scn.initial.theta,
-        tr.obstacle_c,
-        field.radius,
-        np.array([o.is_static for o in field.obstacles], dtype=bool),
-    )
     infeasible = np.isin(tr.status, [STATUS_CODES[s] for s in ("slack", "brake", "failed", "evasion")])
     verdict = judge_contact(spec, model, tr, field, scn.control_hz)
+    route = judge_route(scn)
+    v_des = scn.reference.v_des
+    radii = CollisionCone(spec.robot_radius, scn.filter.margin, scn.filter.gamma).radius_of(field.radius)
+    deadlock_s = scn.expect.deadlock_s if scn.expect is not None else metrics.DEADLOCK_S
+    outcome = metrics.judge_outcome(model, tr, field, route, radii, v_des, scn.control_hz, scn.ticks, deadlock_s)
+    first_h, cone_breaches = metrics.invariance(_true_h(scn, spec, model, tr, field), tr.sensed)
+    n = tr.u.shape[0]
+    ref_points = np.array([model.reference_point(x)[0] for x in tr.x[:n]]).reshape(n, 2)
+    s_ends, _ = route.project(tr.x[[0, -1], :2])
+    made_good = float(s_ends[1] - s_ends[0])
+    prog, lost = metrics.progress(made_good, float(tr.t[-1]), scn.initial.v, float(np.clip(v_des, *spec.speed_range)),
+                                  scn.reference.k1, metrics.forward_range(model, tr.x[0]))
+    first_contact = None
+    if verdict is not None:
+        first_contact = {**verdict.first.as_dict(), "avoidable_by": verdict.manoeuvre,
+                         "robot_approach": outcome.robot_approach, "obstacle_approach": outcome.obstacle_approach}
     return {
         "scenario": scn.name,
         "robot": scn.robot,
         "plant": scn.plant,
         "filter": scn.filter.type,
         "complete": True,
+        "outcome": outcome.name,
         "duration": scn.duration,
-        "ticks": int(tr.u.shape[0]),
+        "ticks": int(n),
         "seed": scn.seed,
         "contacts": int(tr.contact_steps.sum()),
         "min_clearance": _round(tr.clearance.min()) if tr.clearance.size else None,
         "min_h": _round(sensed_h.min()) if sensed_h.size else None,
+        "first_sensed_h": {o.name: None if h is None else _round(h) for o, h in zip(field.obstacles, first_h)},
+        "cone_breaches": cone_breaches,
         "contact_avoidable": None if verdict is None else verdict.avoidable,
-        "first_contact": None if verdict is None else {**verdict.first.as_dict(), "avoidable_by": verdict.manoeuvre},
-        "margin_breaches": int(tr.inside.any(axis=1).sum()) if tr.inside.size else 0,
+        "first_contact": first_contact,
+        "margin_breaches": metrics.margin_breaches(ref_points, tr.obstacle_c[:n], radii, tr.sensed),
         "filter_active_fraction": _round(tr.active.mean()) if tr.active.size else 0.0,
         "infeasible_steps": int(infeasible.sum()),
         "max_slack": _round(tr.slack.max()) if tr.slack.size else 0.0,
-        "behavior": behavior,
+        "behavior": metrics.classify_behavior(model, tr, field, route, v_des),
         "expected_behavior": scn.expected_behavior,
+        "progress": None if prog is None else round(prog, 4),
+        "time_lost": None if lost is None else round(lost, 3),
         "robot_radius": _round(spec.robot_radius),
         "final_state": [_round(v) for v in tr.x[-1]],
         "solve_us": quantiles_us(tr.filter_us),
@@ -279,6 +292,27 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
         "wall_s": round(wall, 4),
         "versions": versions(),
     }
+
+
+def judge_route(scn: Scenario) -> metrics.Route:
+    """The route a run is judged along: the Stanley spline, else the initial heading."""
+    ref = scn.reference
+    if ref.type == "stanley":
+        path = CubicPath(ref.path.points)
+        return metrics.Route.path(path.xy, path.heading, path.s)
+    return metrics.Route.line((scn.initial.x, scn.initial.y), scn.initial.theta)
+
+
+def _true_h(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, field) -> np.ndarray:
+    """h (ticks, k) on the true state on sensed ticks (the trace's h is on the estimate)."""
+    n = tr.u.shape[0]
+    if np.array_equal(tr.x[:n], tr.x_hat):
+        return tr.h
+    h = tr.h.copy()
+    barrier = obstacle_barrier(scn, spec)
+    for i in np.flatnonzero(tr.sensed.any(axis=1)):
+        h[i] = barrier.value_and_gradient(model, tr.x[i], float(tr.t[i]), field.states(float(tr.t[i])))[0]
+    return h
 
 
 def _round(v) -> float:

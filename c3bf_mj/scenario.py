@@ -181,6 +181,8 @@ class Expect(Section):
     behavior: Literal["turning", "braking", "reversing", "overtaking", "passing"]
     #: filter ``none`` makes contact in this scene (the obstacle lies on the path)
     collides_unfiltered: bool = True
+    #: s, the outcome is ``deadlock`` when the robot stood held by the filter for the last this long
+    deadlock_s: Annotated[Positive, _cap(MAX_DURATION, "s", "durations", symmetric=False)] = 5.0
 
 
 class Noise(Section):
