@@ -142,15 +142,11 @@ def cmd_run(args) -> int:
         raise result.error
     contact = s["contacts"] > 0
     expected = "" if s["expected_behavior"] is None else f" (expected {s['expected_behavior']})"
-    verdict = "OK"
-    if contact:
-        fc = s["first_contact"]
-        how = f"avoidable by {fc['avoidable_by']}" if s["contact_avoidable"] else "unavoidable"
-        verdict = f"CONTACT ({how}: first at t={fc['t']:.2f} s with {fc['obstacle']}, closing at {fc['closing_speed']:.2f} m/s)"
     print(
-        f"{verdict} {s['scenario']}: robot={s['robot']} plant={s['plant']} filter={s['filter']} "
+        f"{verdict_text(s)} {s['scenario']}: robot={s['robot']} plant={s['plant']} filter={s['filter']} "
         f"behavior={s['behavior']}{expected} contacts={s['contacts']} "
         f"min_clearance={_fmt(s['min_clearance'])} m min_h={_fmt(s['min_h'])} "
+        f"progress={_fmt(s['progress'], '{:.2f}')} time_lost={_fmt(s['time_lost'], '{:.2f}')} s "
         f"active={s['filter_active_fraction']:.2f} infeasible={s['infeasible_steps']} "
         f"rt={s['realtime_factor']}x -> {path}/"
     )
@@ -217,8 +213,19 @@ def cmd_list(args) -> int:
     return EXIT_USAGE if bad else 0
 
 
-def _fmt(v) -> str:
-    return "n/a" if v is None else f"{v:.3f}"
+def verdict_text(s: dict) -> str:
+    """The run line's first word: the outcome in capitals; for a contact, the oracle's verdict
+    (``COLLISION (avoidable by brake: first at t=... s with barrel, closing at ... m/s)``)."""
+    text = s["outcome"].upper()
+    fc = s["first_contact"]
+    if fc is not None and s["outcome"] in ("collision", "struck"):
+        how = f"avoidable by {fc['avoidable_by']}" if s["contact_avoidable"] else "unavoidable"
+        text += f" ({how}: first at t={fc['t']:.2f} s with {fc['obstacle']}, closing at {fc['closing_speed']:.2f} m/s)"
+    return text
+
+
+def _fmt(v, form: str = "{:.3f}") -> str:
+    return "n/a" if v is None else form.format(v)
 
 
 def main(argv: list[str] | None = None) -> int:

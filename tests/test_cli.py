@@ -96,11 +96,12 @@ def test_console_script_prints_no_traceback(tmp_path):
 def test_run_writes_summary_with_the_design_fields(tmp_path, capsys):
     assert main(["run", str(BASE), "--plant", "kinematic", "--out", str(tmp_path)]) == 0
     line = capsys.readouterr().out.strip()
-    assert line.startswith("OK unicycle_turning") and "behavior=turning" in line
+    assert line.startswith("PASSED unicycle_turning") and "behavior=turning" in line
     s = json.loads((tmp_path / "unicycle_turning" / "summary.json").read_text())
     for key in (
         "scenario robot plant filter contacts min_clearance min_h filter_active_fraction "
-        "infeasible_steps max_slack solve_us realtime_factor behavior versions"
+        "infeasible_steps max_slack solve_us realtime_factor behavior outcome first_sensed_h cone_breaches "
+        "margin_breaches progress time_lost versions"
     ).split():
         assert key in s, key
     assert set(s["solve_us"]) == {"p50", "p99"}
@@ -136,7 +137,8 @@ def _write(tmp_path, change, name="scene.yaml"):
 
 def test_exit_status_is_1_with_contact_and_the_line_says_so(tmp_path, capsys):
     assert main(["run", str(BASE), "--plant", "kinematic", "--filter", "none", "--no-record", "--out", str(tmp_path)]) == 1
-    assert capsys.readouterr().out.startswith("CONTACT unicycle_turning")
+    line = capsys.readouterr().out
+    assert line.startswith("COLLISION (avoidable by brake: first at t=") and " unicycle_turning: " in line
 
 
 def test_a_scene_without_obstacles_runs_end_to_end_with_its_recording(tmp_path, capsys):
@@ -144,7 +146,7 @@ def test_a_scene_without_obstacles_runs_end_to_end_with_its_recording(tmp_path, 
     f = _write(tmp_path, lambda d: d.update(obstacles=[], duration=1.0))
     assert main(["run", str(f), "--out", str(tmp_path / "out")]) == 0
     line = capsys.readouterr().out
-    assert line.startswith("OK unicycle_turning") and "min_clearance=n/a" in line
+    assert line.startswith("PASSED unicycle_turning") and "min_clearance=n/a" in line
     folder = tmp_path / "out" / "unicycle_turning"
     assert json.loads((folder / "summary.json").read_text())["min_clearance"] is None
     assert (folder / "recording.rrd").stat().st_size > 0
