@@ -25,9 +25,11 @@ validated before the first run starts: an invalid draw is one error naming the
 run and the field, and nothing is written. Timings, which are not
 deterministic, go to ``timings.csv``.
 
-Rates (contact, and collision and deadlock when the summaries carry an
-``outcome``) come with exact Clopper-Pearson 95 % intervals; 0 of n is written
-as its upper bound (0 of 200: "<= 1.8 %").
+Rates (contact; with the runs' ``outcome``: success = passed, collision,
+deadlock, timeout) come with exact Clopper-Pearson 95 % intervals; 0 of n is
+written as its upper bound (0 of 200: "<= 1.8 %"). A run that stood still
+(deadlock) or never got past (timeout) is not a success: safety bought by never
+moving counts against a filter.
 
 Execution: ``workers=1`` runs in this process; ``workers>1`` starts an embedded
 Dask ``LocalCluster`` of processes (nothing to start by hand); ``scheduler``
@@ -56,7 +58,10 @@ from c3bf_mj.scenario import Finite, Section
 
 #: the most runs one sweep may ask for (each run's scenario is drawn and validated before the first starts)
 MAX_RUNS = 10_000
-CSV_FIELDS = ("contacts", "min_clearance", "min_h", "margin_breaches", "infeasible_steps", "behavior", "expected")
+#: summary fields copied into runs.csv (then the scene's expected behaviour)
+SUMMARY_FIELDS = ("outcome", "contacts", "min_clearance", "min_h", "margin_breaches", "cone_breaches", "infeasible_steps",
+                  "behavior", "progress", "time_lost")
+CSV_FIELDS = SUMMARY_FIELDS + ("expected",)
 
 
 class Uniform(Section):
@@ -242,9 +247,7 @@ def run_one(sweep: Sweep, i: int, filter_type: str, recordings: Path | None) -> 
     try:
         scn = sweep.scenario(i, filter_type)
         s = run(scn).summary
-        row.update(status="ok", error="", **{k: s[k] for k in CSV_FIELDS[:-1]}, expected=scn.expected_behavior)
-        if "outcome" in s:
-            row["outcome"] = s["outcome"]
+        row.update(status="ok", error="", **{k: s[k] for k in SUMMARY_FIELDS}, expected=scn.expected_behavior)
         failure = s["contacts"] > 0 or s["margin_breaches"] > 0
         if failure and recordings is not None and filter_type != "none":
             from c3bf_mj.recording import RecordingSink
@@ -376,8 +379,8 @@ def rate_text(k: int, n: int, ci: tuple[float, float] | list[float]) -> str:
     return f"{100 * k / n:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
 
 
-#: outcomes whose rates get an interval (when the run summaries carry ``outcome``)
-RATED_OUTCOMES = ("collision", "deadlock")
+#: outcomes whose rates get an interval (when the run summaries carry ``outcome``); ``passed`` is the success rate
+RATED_OUTCOMES = ("passed", "collision", "deadlock", "timeout")
 
 
 def _rate(k: int, n: int, name: str) -> dict:
@@ -386,9 +389,10 @@ def _rate(k: int, n: int, name: str) -> dict:
 
 def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
     """Per filter: contact rate with its exact 95% CI, clearance quantiles, infeasible
-    rate, failed runs; counts per ``outcome`` and collision and deadlock rates with
-    their CIs when the rows have one; the p99 solve time from ``timings``. Works on
-    rows read back from runs.csv (strings) as well as on fresh ones."""
+    rate, failed runs; when the rows have an ``outcome``, the count per outcome and the
+    passed (success), collision, deadlock and timeout rates with their CIs; medians of
+    ``progress`` and ``time_lost`` where known; the p99 solve time from ``timings``.
+    Works on rows read back from runs.csv (strings) as well as on fresh ones."""
     out: dict[str, Any] = {"filters": {}}
     for f in sorted({str(r["filter"]) for r in rows}):
         mine = [r for r in rows if str(r["filter"]) == f]
@@ -411,6 +415,10 @@ def aggregate_rows(rows: list[dict], timings: list[dict] | None = None) -> dict:
             entry["outcomes"] = {o: outcomes.count(o) for o in sorted(set(outcomes))}
             for o in RATED_OUTCOMES:
                 entry.update(_rate(outcomes.count(o), len(ok), o))
+        for name in ("progress", "time_lost"):
+            vals = [float(r[name]) for r in ok if r.get(name) not in (None, "")]
+            if vals:
+                entry[f"{name}_p50"] = float(np.median(vals))
         if timings is not None:
             p99 = [float(t["solve_p99_us"]) for t in timings if str(t["filter"]) == f and t["solve_p99_us"] != ""]
             entry["solve_us_p99"] = float(np.percentile(p99, 99)) if p99 else None
@@ -424,14 +432,17 @@ def write_sweeps_md(out: Path) -> Path:
     with_outcomes = any("outcomes" in e for a in aggs for e in a.get("filters", {}).values())
     cols = ["sweep", "filter", "runs", "failed", "contact runs", "contact rate [95% CI]"]
     if with_outcomes:
-        cols += ["outcomes", "collision rate [95% CI]", "deadlock rate [95% CI]"]
+        cols += ["outcomes", "success rate (passed) [95% CI]", "collision rate [95% CI]", "deadlock rate [95% CI]",
+                 "progress p50", "time lost p50 (s)"]
     cols += ["min clearance p0 / p5 / p50 (m)", "infeasible rate", "p99 solve (µs)"]
     lines = [
         "# Monte Carlo sweeps",
         "",
         "Generated by `c3bf-mj sweep`; one row per sweep and filter. Rates are over the completed runs, with exact "
         "(Clopper-Pearson) 95% intervals in percent; no event in n runs is shown as the interval's upper bound "
-        "(0 of 200: ≤ 1.8 %).",
+        "(0 of 200: ≤ 1.8 %)." + (" Success is the outcome `passed`: a run that stood still held by the filter "
+                                  "(`deadlock`) or never got past (`timeout`) is not a success; progress is the distance "
+                                  "made good over v_des x duration (README, \"Summary fields\")." if with_outcomes else ""),
         "",
         "| " + " | ".join(cols) + " |",
         "|" + "---|" * len(cols),
@@ -441,7 +452,9 @@ def write_sweeps_md(out: Path) -> Path:
             q = e.get("min_clearance_quantiles") or {}
             cells = [agg["sweep"], f, e["runs"], len(e["failed_runs"]), e["contact_runs"], _rate_cell(e, "contact")]
             if with_outcomes:
-                cells += [outcome_counts(e) or "n/a", _rate_cell(e, "collision"), _rate_cell(e, "deadlock")]
+                cells += [outcome_counts(e) or "n/a", _rate_cell(e, "passed"), _rate_cell(e, "collision"),
+                          _rate_cell(e, "deadlock"), _number(e.get("progress_p50"), "{:.2f}"),
+                          _number(e.get("time_lost_p50"), "{:.2f}")]
             p99 = e.get("solve_us_p99")
             cells += [" / ".join(f"{q[k]:.3f}" for k in ("p0", "p5", "p50")) if q else "n/a",
                       "n/a" if e["infeasible_rate"] is None else f"{e['infeasible_rate']:.3f}",
@@ -450,6 +463,10 @@ def write_sweeps_md(out: Path) -> Path:
     path = Path(out) / "sweeps.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _number(v, form: str) -> str:
+    return "n/a" if v is None else form.format(v)
 
 
 def _rate_cell(entry: dict, name: str) -> str:
@@ -465,9 +482,9 @@ def outcome_counts(entry: dict) -> str:
 
 
 def rate_summary(entry: dict) -> str:
-    """The CLI's rates for one filter: contact, and collision and deadlock when known."""
+    """The CLI's rates for one filter: contact, and success (passed), collision and deadlock when known."""
     text = f"contact runs {entry['contact_runs']} ({_rate_cell(entry, 'contact')}, 95% CI)"
     if "outcomes" in entry:
-        text += (f", outcomes {outcome_counts(entry)}; collision {_rate_cell(entry, 'collision')}, "
-                 f"deadlock {_rate_cell(entry, 'deadlock')}")
+        text += (f", outcomes {outcome_counts(entry)}; success {_rate_cell(entry, 'passed')}, "
+                 f"collision {_rate_cell(entry, 'collision')}, deadlock {_rate_cell(entry, 'deadlock')}")
     return text

@@ -197,9 +197,15 @@ def test_aggregates_from_runs_csv_agree_with_aggregate_json(tmp_path):
     again = aggregate_rows(_rows(folder))
     for f, e in again["filters"].items():
         for key in ("runs", "completed", "contact_runs", "contact_rate", "contact_rate_ci95",
-                    "min_clearance_quantiles", "infeasible_rate", "failed_runs", "behaviors"):
+                    "min_clearance_quantiles", "infeasible_rate", "failed_runs", "behaviors", "outcomes",
+                    "passed_runs", "passed_rate_ci95", "deadlock_runs", "timeout_runs", "progress_p50", "time_lost_p50"):
             assert agg["filters"][f][key] == e[key], (f, key)
     rows = _rows(folder)
+    from c3bf_mj.metrics import OUTCOMES
+
+    assert all(r["outcome"] in OUTCOMES and r["progress"] != "" for r in rows)  # the summaries' outcome flows into runs.csv
+    none = [r for r in rows if r["filter"] == "none"]
+    assert {r["outcome"] for r in none if int(r["contacts"]) > 0} == {"collision"}
     none = [r for r in rows if r["filter"] == "none"]
     k = sum(int(r["contacts"]) > 0 for r in none)
     assert agg["filters"]["none"]["contact_rate_ci95"] == list(clopper_pearson(k, len(none)))
@@ -238,7 +244,9 @@ def test_outcomes_are_counted_with_collision_and_deadlock_rates(tmp_path):
     (tmp_path / "mc").mkdir()
     (tmp_path / "mc" / "aggregate.json").write_text(json.dumps({"sweep": "mc", **aggregate_rows(rows)}))
     md = write_sweeps_md(tmp_path).read_text()
-    assert "| passed 190, deadlock 6, timeout 4 | ≤ 1.8 % | 3.0 % [1.1, 6.4] |" in md
+    assert e["passed_runs"] == 190 and e["passed_rate_ci95"] == list(clopper_pearson(190, 200))
+    assert e["timeout_runs"] == 4
+    assert "| passed 190, deadlock 6, timeout 4 | 95.0 % [91.0, 97.6] | ≤ 1.8 % | 3.0 % [1.1, 6.4] | n/a | n/a |" in md
 
 
 def test_without_outcomes_the_aggregate_is_silent_about_them(tmp_path):
