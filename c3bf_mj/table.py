@@ -172,6 +172,7 @@ class SceneMetrics:
     contact_steps: int
     min_clearance: float
     behavior: str
+    outcome: str  # the run's outcome (README "Outcomes"): passed, deadlock, timeout, collision, ...
     t_goal: float | None
     path_goal: float | None
     t_goal_free: float | None
@@ -255,6 +256,7 @@ def measure(result, scene: Scene, free) -> SceneMetrics:
         contact_steps=int(tr.contact_steps.sum()),
         min_clearance=float(tr.clearance.min()) if tr.clearance.size else float("nan"),
         behavior=str(result.summary.get("behavior")),
+        outcome=str(result.summary.get("outcome")),
         t_goal=t_goal,
         path_goal=path_goal,
         t_goal_free=t_free,
@@ -299,6 +301,11 @@ class Cell:
     def mean_extra(self, what: str) -> float | None:
         vals = [getattr(s, what) for s in self.scenes if getattr(s, what) is not None]
         return float(np.mean(vals)) if vals else None
+
+    def outcomes(self) -> str:
+        """"passed 3, deadlock 2" (most frequent first): deadlocks and timeouts count against the filter."""
+        names = [s.outcome for s in self.scenes]
+        return ", ".join(f"{o} {names.count(o)}" for o in sorted(set(names), key=lambda o: (-names.count(o), o)))
 
     @property
     def min_lg(self) -> float:
@@ -419,6 +426,7 @@ def csv_rows(cells: dict, plant: str, quick: bool) -> list[dict]:
             "extra_time_s": None if c.mean_extra("extra_time") is None else round(c.mean_extra("extra_time"), 3),
             "extra_path_m": None if c.mean_extra("extra_path") is None else round(c.mean_extra("extra_path"), 3),
             "behaviors": " ".join(s.behavior for s in c.scenes),
+            "outcomes": c.outcomes(),
             "wall_s": round(c.wall_s, 2),
         })
     return rows
@@ -456,17 +464,18 @@ def markdown(cells: dict, plant: str, quick: bool, command: str, wall: float) ->
         "sensed ticks on which the filter changed that input (|u - clip(u_ref)| > 1e-4); contacts: scenes with "
         "contact / physics steps in contact; clearance: minimum signed clearance (m); passed: scenes that reached "
         "x_goal; +time, +path: mean extra time (s) and path length (m) to x_goal against the same scene without "
-        "obstacles, over the scenes that reached it.",
+        "obstacles, over the scenes that reached it; outcomes: the runs' outcomes (a deadlock or a timeout is not a "
+        "success).",
         "",
-        "| CBF | robot | obstacle | scenes | lg0 | min abs(Lg h) | no-input | relaxed | steer | accel | contacts | clearance | passed | +time | +path | behaviours |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| CBF | robot | obstacle | scenes | lg0 | min abs(Lg h) | no-input | relaxed | steer | accel | contacts | clearance | passed | +time | +path | behaviours | outcomes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for (fl, rb, ob), r in rows.items():
         out.append(
             f"| {FILTER_NAME[fl]} | {rb} | {ob} | {r['scenes']} | {r['lg0_active_frac']:.2f} | {_f(r['min_lg_norm'], '{:.2g}')} "
             f"| {r['no_input_ticks']} | {r['infeasible_ticks']} | {r['steer_frac']:.2f} | {r['accel_frac']:.2f} "
             f"| {r['contact_scenes']}/{r['scenes']}, {r['contact_steps']} | {_f(r['min_clearance'])} | {r['reached']}/{r['scenes']} "
-            f"| {_f(r['extra_time_s'], '{:+.2f}')} | {_f(r['extra_path_m'], '{:+.2f}')} | {r['behaviors']} |"
+            f"| {_f(r['extra_time_s'], '{:+.2f}')} | {_f(r['extra_path_m'], '{:+.2f}')} | {r['behaviors']} | {r['outcomes']} |"
         )
     notes = []
     for key, r in rows.items():

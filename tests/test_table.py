@@ -94,3 +94,7 @@ def test_table_quick_cli_writes_every_row(quick_table):
     assert by[("hocbf", "diff_drive_4x4", "static")]["steering_changed"] == "False"
     assert by[("ellipse", "ackermann_1_10", "static")]["acceleration_changed"] == "False"
     assert (out / "table1_scenes.csv").exists()
+    # outcomes: the C3BF gets past, the HOCBF on the unicycle never does (its stop counts against it)
+    assert all(by[("c3bf", rb, ob)]["outcomes"] == "passed 1" for rb in ROBOTS for ob in OBSTACLES)
+    assert "passed" not in by[("hocbf", "diff_drive_4x4", "static")]["outcomes"]
+    assert by[("ellipse", "diff_drive_4x4", "static")]["outcomes"] == "collision 1"
