@@ -172,7 +172,7 @@ def contact_kind(model: ControlModel, tr: Trace, field: ObstacleField) -> Outcom
     robot = float(model.translational_velocity(x)[0] @ n)
     obstacle = float(-(field.states(float(tr.t[before])).cd[j] @ n))
     name = "collision" if robot > CLOSING_SPEED or obstacle <= CLOSING_SPEED else "struck"
-    return Outcome(name, round(robot, 6), round(obstacle, 6))
+    return Outcome(name, round(robot, 6) + 0.0, round(obstacle, 6) + 0.0)  # + 0.0: no -0.0
 
 
 def deadlocked(speeds: np.ndarray, held: np.ndarray, a_ref: np.ndarray, v_des: float, n: int) -> bool:
