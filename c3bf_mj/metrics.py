@@ -25,8 +25,9 @@ bounding radius.
 - ``deadlock``: over the last ``deadlock_s`` seconds (``expect.deadlock_s``,
   default 5 s) the robot was at rest (``|v| <= REST_SPEED`` at every instant), u_ref
   asked it to move (``v_des > REST_SPEED``, or a mean ``|forward acceleration of
-  u_ref| > REST_SPEED`` per second) and the filter held it back on at least half
-  of those ticks. A robot told to stand (v_des = 0) is not deadlocked;
+  clip(u_ref)|`` above 0.05 m/s^2) and the filter held it back on at least
+  ``HELD_FRACTION`` (half) of those ticks. A robot told to stand (v_des = 0) is not
+  deadlocked;
 - ``passed``: no contact, and at the end the robot is ahead of every obstacle on
   its route (an obstacle whose centre comes within its cone radius r = bounding
   radius + robot radius + margin of the route at some instant);
@@ -48,8 +49,9 @@ which the robot is ahead of every obstacle:
   exists): one static obstacle / one obstacle moving along the route / otherwise;
 - ``none``: otherwise (it never got ahead and never braked or reversed).
 
-**Invariance** (:func:`invariance`, :func:`margin_breaches`), on the true state,
-sensed ticks only: ``first_sensed_h`` is h of each obstacle at the first tick it is
+**Invariance** (:func:`invariance`, :func:`margin_breaches`), on the true state
+(the caller passes h evaluated at the trace's ``x``, not ``x_hat``), on the ticks
+at which the filter sensed the obstacle: ``first_sensed_h`` is h of each obstacle at the first tick it is
 sensed (None if never); ``cone_breaches`` counts ticks with h < 0 for some obstacle
 after h had reached >= 0 for it within the same sensing episode (ticks before that
 are the recovery from where it was first sensed, not invariance failures);
