@@ -4,8 +4,8 @@ perturbation: mismatch.friction_scale
 levels: [0.5, 0.75, 1.0, 1.5, 2.0]
 plant: mujoco
 bases:
-  diff_drive_4x4: [../unicycle_crossing.yaml, ../unicycle_overtaking.yaml, ../unicycle_turning.yaml]
-  ackermann_1_10: [../bicycle_overtaking.yaml, ../bicycle_multi_car.yaml, ../bicycle_turning.yaml]
+  diff_drive_4x4: [../unicycle_crossing.yaml, ../unicycle_overtaking.yaml, ../unicycle_reversing.yaml]
+  ackermann_1_10: [../bicycle_overtaking.yaml, ../bicycle_multi_car.yaml, ../bicycle_reversing.yaml]
 runs: 100
 policies: [fixed, uncertainty]
 jitter: {initial.y: {normal: [0.0, 0.05]}}
