@@ -145,7 +145,9 @@ def scenario(scene: Scene, filter_type: str, plant: str, obstacles: bool = True)
         "duration": scene.duration,
         "initial": {"x": 0.0, "y": 0.0, "theta": 0.0, "v": 1.0},
         "reference": reference,
-        "filter": {"type": filter_type, "gamma": 1.0, "sensing_radius": setup["sensing_radius"], "margin": setup["margin"]},
+        # backup none: Table I compares the paper's pure CBFs (the braking backup is this harness's addition)
+        "filter": {"type": filter_type, "gamma": 1.0, "sensing_radius": setup["sensing_radius"], "margin": setup["margin"],
+                   "backup": "none"},
         "obstacles": list(scene.obstacles) if obstacles else [],
         "expect": {"behavior": "passing", "collides_unfiltered": obstacles},
         "seed": 0,
