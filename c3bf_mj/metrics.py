@@ -162,12 +162,11 @@ class Outcome:
 
 def contact_kind(model: ControlModel, tr: Trace, field: ObstacleField) -> Outcome | None:
     """``collision`` or ``struck`` for a run with contact (None without)."""
-    hits = np.flatnonzero(tr.contact_steps > 0)
-    if hits.size == 0:
+    hit = tr.first_contact()
+    if hit is None:
         return None
-    ic = int(hits[0])
+    ic, j = hit
     before = max(ic - 1, 0)
-    j = int(np.argmin(tr.clearance[ic])) if tr.clearance.shape[1] else 0
     x = tr.x[before]
     gap = tr.obstacle_c[before, j] - x[:2]
     n = gap / max(float(np.linalg.norm(gap)), 1e-9)

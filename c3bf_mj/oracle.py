@@ -67,12 +67,11 @@ def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: Obstac
                   margin: float = 0.0) -> ContactVerdict | None:
     """The verdict on the run's first contact, or None for a run without contact; ``margin`` (m)
     is the filter's margin."""
-    hits = np.flatnonzero(tr.contact_steps > 0)
-    if hits.size == 0:
+    hit = tr.first_contact()
+    if hit is None:
         return None
-    ic = int(hits[0])
+    ic, j = hit
     before = max(ic - 1, 0)
-    j = int(np.argmin(tr.clearance[ic])) if tr.clearance.shape[1] else 0
     dt = 1.0 / control_hz
     closing = float((tr.clearance[before, j] - tr.clearance[ic, j]) / dt) if ic > 0 else 0.0
     first = FirstContact(float(tr.t[ic]), field.obstacles[j].name, float(model.speed(tr.x[before])), closing)

@@ -63,6 +63,15 @@ class Trace:
             obstacle_sigma=np.zeros((ticks, k)),
         )
 
+    def first_contact(self) -> tuple[int, int] | None:
+        """(instant, obstacle index) of the first instant whose physics steps saw contact (the
+        obstacle nearest then), or None for a run without contact."""
+        hits = np.flatnonzero(self.contact_steps > 0)
+        if hits.size == 0:
+            return None
+        ic = int(hits[0])
+        return ic, int(np.argmin(self.clearance[ic])) if self.clearance.shape[1] else 0
+
     def truncated(self, ticks: int) -> "Trace":
         """The first ``ticks`` control ticks (and ticks + 1 instants)."""
         cut = {}
