@@ -193,7 +193,8 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5) -> R
                 rows = [speed_rows.rows(model, x_hat, t)]
                 if k and sensed.any():
                     near = obs.subset(sensed)
-                    rows.append(barrier.rows(model, x_hat, t, near))
+                    rows.append(barrier.rows_from(model, x_hat, near, h[sensed], dh_dx[sensed], dh_dt[sensed],
+                                                  inside[sensed]))
                     if backup is not None:
                         rows.append(backup.rows(model, x_hat, t, near))
                 stacked = Rows.stack(rows, model.m)

@@ -117,7 +117,10 @@ class Barrier(ABC):
         """Rows at state x (n,) and time t (s), one per obstacle."""
         if obstacles is None or obstacles.count == 0:
             return Rows.empty(model.m)
-        h, dh_dx, dh_dt, inside = self.value_and_gradient(model, x, t, obstacles)
+        return self.rows_from(model, x, obstacles, *self.value_and_gradient(model, x, t, obstacles))
+
+    def rows_from(self, model, x, obstacles: ObstacleStates, h, dh_dx, dh_dt, inside) -> Rows:
+        """The rows from an already computed ``value_and_gradient`` of these obstacles."""
         return self.rows_from_gradient(model, x, h, dh_dx, dh_dt, self.gamma, inside, self.level)
 
     def value_and_gradient(

@@ -91,8 +91,8 @@ class CollisionCone(Barrier):
         dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
         return h, dh_dx, dh_dt, inside
 
-    def rows(self, model, x, t, obstacles):
-        rows = super().rows(model, x, t, obstacles)
+    def rows_from(self, model, x, obstacles, h, dh_dx, dh_dt, inside):
+        rows = super().rows_from(model, x, obstacles, h, dh_dx, dh_dt, inside)
         if self.inside == "hold" or not rows.inside.any():
             return rows
         h, dh_dx, dh_dt = self.closing_speed(model, x, obstacles)
