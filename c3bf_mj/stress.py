@@ -37,32 +37,16 @@ from pydantic import Field
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.input_files import load_yaml
 from c3bf_mj.scenario import ROBOTS, Section, parse_scenario, validate
-from c3bf_mj.sweep import MAX_RUNS, Distribution, clopper_pearson, parse_path, rate_text
+from c3bf_mj.sweep import MAX_RUNS, Distribution, clopper_pearson, rate_text
+from c3bf_mj.sweep import set_path as _set_path
 
 FIELDS = ("robot", "level", "policy", "run", "base", "status", "contacts", "contact_avoidable", "outcome",
           "min_clearance", "infeasible_steps", "error")
 
 
 def set_path(data: dict, path: str, value: Any) -> None:
-    """Set ``path`` (``a.b[1].c``) in a scenario mapping, making missing sections (mappings) on the way."""
-    try:
-        tokens = parse_path(path)
-    except ValueError as exc:
-        raise ScenarioError(f"{path}: {exc}") from None
-    node = data
-    for j, tok in enumerate(tokens):
-        last = j == len(tokens) - 1
-        if isinstance(tok, int):
-            if not isinstance(node, list) or tok >= len(node):
-                raise ScenarioError(f"{path}: the base scenario has no item [{tok}] there")
-        elif not isinstance(node, dict):
-            raise ScenarioError(f"{path}: {tok!r} is not inside a section of the base scenario")
-        if last:
-            node[tok] = value
-        else:
-            if isinstance(tok, str) and tok not in node:
-                node[tok] = {}
-            node = node[tok]
+    """``sweep.set_path`` making missing sections (``perception:`` ...) on the way."""
+    _set_path(data, path, value, prefix="", create=True)
 
 
 class StressSpec(Section):

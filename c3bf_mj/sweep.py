@@ -144,22 +144,26 @@ def parse_path(path: str) -> list[str | int]:
     return [int(m.group(1)) if m.group(1) else m.group(0) for m in _TOKEN.finditer(path)]
 
 
-def set_path(data: dict, path: str, value: Any) -> None:
-    """Set ``path`` in a scenario mapping; the last key may be new, nothing else."""
-    tokens = parse_path(path)
+def set_path(data: dict, path: str, value: Any, prefix: str = "vary.", create: bool = False) -> None:
+    """Set ``path`` in a scenario mapping; the last key may be new, and with ``create`` so may
+    the sections (mappings) on the way. Errors read ``<prefix><path>: ...``."""
+    try:
+        tokens = parse_path(path)
+    except ValueError as exc:
+        raise ScenarioError(f"{prefix}{path}: {exc}") from None
     node = data
     for j, tok in enumerate(tokens):
         last = j == len(tokens) - 1
         where = path if last else _render(tokens[: j + 1])
         if isinstance(tok, int):
             if not isinstance(node, list) or tok >= len(node):
-                raise ScenarioError(f"vary.{path}: the base scenario has no {where}")
-        elif not isinstance(node, dict) or (tok not in node and not last):
-            raise ScenarioError(f"vary.{path}: the base scenario has no {where}")
+                raise ScenarioError(f"{prefix}{path}: the base scenario has no {where}")
+        elif not isinstance(node, dict) or (tok not in node and not last and not create):
+            raise ScenarioError(f"{prefix}{path}: the base scenario has no {where}")
         if last:
             node[tok] = value
         else:
-            node = node[tok]
+            node = node.setdefault(tok, {}) if create and isinstance(tok, str) else node[tok]
 
 
 def _render(tokens) -> str:
