@@ -57,6 +57,20 @@ class ResultFolder:
             _rmtree(self.path)
 
 
+def writable_folder(folder: Path) -> Path:
+    """``folder``, made if missing, after checking a file can be written in it; C3BFError if not
+    (so a command fails before its runs, not after)."""
+    from c3bf_mj.errors import C3BFError
+
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tempfile.NamedTemporaryFile(dir=folder).close()
+    except OSError as exc:
+        raise C3BFError(f"cannot write results to {folder}: {exc.strerror or exc}") from None
+    return folder
+
+
 def write_atomic(path: Path, write: Callable[[IO[bytes]], None]) -> None:
     """``write(file)`` into a temporary file beside ``path``, then rename it to ``path``:
     ``path`` is the old file or the whole new one, never a part."""

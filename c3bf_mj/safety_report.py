@@ -82,6 +82,9 @@ def run_cell(family: str, robot: str, plant: str, backup: str, progress=None) ->
 def write_safety_md(out: Path, plants=("kinematic", "mujoco"), robots=ROBOTS, families=tuple(FAMILIES)) -> Path:
     from tqdm import tqdm
 
+    from c3bf_mj.result_folder import writable_folder
+
+    writable_folder(out)  # before the runs, not after
     cells = [(f, r, p, b) for p in plants for r in robots for f in families for b in BACKUPS]
     total = sum(len(all_scenes(r, p, b, (f,))) for f, r, p, b in cells)
     bar = tqdm(total=total, desc="safety", unit="run")
@@ -104,7 +107,6 @@ def write_safety_md(out: Path, plants=("kinematic", "mujoco"), robots=ROBOTS, fa
         extra = "-" if c.extra_s is None else f"{c.extra_s:.2f}"
         lines.append(f"| {c.family} | {c.robot} | {c.plant} | {c.backup} | {c.scenes} | {c.contact} | {c.avoidable} "
                      f"| {c.min_clearance:+.3f} | {extra} | {c.not_past} |")
-    out.mkdir(parents=True, exist_ok=True)
     path = out / "safety.md"
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text("\n".join(lines) + "\n")

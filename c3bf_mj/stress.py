@@ -150,6 +150,9 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
     """Run every job (on the embedded Dask pool when workers > 1); write ``out/stress/<name>.csv``."""
     from tqdm import tqdm
 
+    from c3bf_mj.result_folder import writable_folder
+
+    folder = writable_folder(Path(out) / "stress")  # before the runs, not after
     jobs = stress.jobs(runs)
     bar = tqdm(total=len(jobs), desc=stress.spec.name, unit="run", disable=not progress)
     rows: list[dict] = []
@@ -169,8 +172,6 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
                 bar.update(1)
     bar.close()
     rows.sort(key=lambda r: (r["robot"], str(r["level"]), r["policy"], r["run"]))
-    folder = Path(out) / "stress"
-    folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{stress.spec.name}.csv"
     tmp = path.with_suffix(".csv.tmp")
     with tmp.open("w", newline="") as fh:

@@ -45,7 +45,6 @@ import csv
 import json
 import re
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -54,6 +53,7 @@ import numpy as np
 from pydantic import Discriminator, Field, Tag, model_validator
 
 from c3bf_mj.errors import C3BFError, ScenarioError
+from c3bf_mj.result_folder import writable_folder
 from c3bf_mj.scenario import Finite, Section
 
 #: the most runs one sweep may ask for (each run's scenario is drawn and validated before the first starts)
@@ -273,12 +273,7 @@ def execute(sweep: Sweep, out: Path, workers: int = 1, runs: int | None = None, 
     Every run's scenario is validated first: a bad draw raises before anything is written."""
     sweep.validate(runs)
     folder = Path(out) / sweep.name
-    try:  # fail before any run if the results cannot be written
-        folder.parent.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.NamedTemporaryFile(dir=folder.parent)
-        probe.close()
-    except OSError as exc:
-        raise C3BFError(f"cannot write results to {out}: {exc.strerror or exc}") from None
+    writable_folder(folder.parent)  # fail before any run if the results cannot be written
     recordings = folder / "recordings" if sweep.spec.keep_recordings else None
     jobs = sweep.jobs(runs)
     bar = _progress(len(jobs), sweep.name, progress)

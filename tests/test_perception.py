@@ -57,11 +57,15 @@ def test_perceiver_waits_for_the_first_measurement_and_then_tracks():
 
 
 def test_dropout_loses_measurements():
+    """With 90 % of measurements lost the estimate is less certain than with none lost."""
     field = ObstacleField([Obstacle("w", Circle(0.3), ConstantVelocity((0.0, 0.0), (1.0, 0.0)))])
-    spec = ObstaclePerception(type="tracker", rate_hz=10.0, position_std=0.05, latency=0.0, dropout=0.9)
-    p = ObstaclePerceiver(field, spec, seed=3)
-    p(10.0)
-    assert p._filters[0] is not None and p.sigma[0] > 0.0
+    sigma = {}
+    for dropout in (0.0, 0.9):
+        spec = ObstaclePerception(type="tracker", rate_hz=10.0, position_std=0.05, latency=0.0, dropout=dropout)
+        p = ObstaclePerceiver(field, spec, seed=3)
+        p(10.0)
+        sigma[dropout] = p.sigma[0]
+    assert 0.0 < sigma[0.0] < sigma[0.9]
 
 
 def test_delay_line_is_the_shifted_stream():

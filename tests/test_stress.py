@@ -69,3 +69,12 @@ def test_a_tiny_stress_run_writes_rows_and_the_report(tmp_path):
 def test_bad_stress_files_name_the_problem(tmp_path, edit, fragment):
     with pytest.raises(ScenarioError, match=fragment.replace("[", r"\[").replace(".", r"\.")):
         load_stress(_spec(tmp_path, edit(GOOD)))
+
+
+@pytest.mark.parametrize("argv", [["safety", "--plant", "kinematic"], ["stress", str(STRESS[0]), "--runs", "1"]])
+def test_an_unwritable_out_is_one_line_before_any_run(argv, capsys):
+    from c3bf_mj.cli import main
+
+    assert main(argv + ["--out", "/proc/no_such_folder"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("c3bf-mj: error: cannot write results") and err.count("\n") == 1
