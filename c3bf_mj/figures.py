@@ -78,7 +78,7 @@ def write_figures(folder: str | Path) -> list[Path]:
     run = _Run(folder)
     plt = _pyplot()
     out = [_trajectory(plt, run, folder / "trajectory.png"), _h(plt, run, folder / "h.png")]
-    if hasattr(run.model, "delta_from_beta"):  # models with a slip angle input (the car)
+    if run.model.slip_input:  # a slip angle input (the car): beta and delta
         out.append(_beta(plt, run, folder / "beta.png"))
     if run.tracking and len(run.field):
         out.append(_estimate(plt, run, folder / "estimate.png"))

@@ -98,8 +98,8 @@ def probe_states(robot: str, r: float, radius: float):
     top = spec.speed_range[1]
     d = r + GAP
 
-    def x_of(v):
-        return np.array([0.0, 0.0, 0.0, v, 0.0]) if spec.kind == "unicycle" else np.array([0.0, 0.0, 0.0, v])
+    def x_of(v):  # at the origin, heading 0 (along +x), moving forward at v
+        return spec.vehicle.state(0.0, 0.0, 0.0, v)
 
     def obs(c, cd):
         c = np.asarray(c, float) + ref  # relative to the apex
@@ -131,7 +131,7 @@ def barriers(robot: str, margin: float):
     er = ellipse_robot_radius(spec)
     out = [("ellipse", EllipseCBF(er, margin, GAMMA)),
            ("hocbf", HOCBF(er, margin, GAMMA, 1.0))]
-    if spec.kind == "bicycle":
+    if spec.control_model().slip_input:
         beta_max = float(spec.u_max[1])
         out += [("hocbf_slip_beta0", SlipHOCBF(er, margin, GAMMA, 1.0, 0.0)),
                 ("hocbf_slip_betamax", SlipHOCBF(er, margin, GAMMA, 1.0, beta_max))]

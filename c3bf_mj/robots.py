@@ -2,10 +2,12 @@
 
 Nothing geometric is typed by hand: the footprint is the xy bounding box of the
 robot's collision geoms at qpos0 (a disc when the robot is one vertical
-cylinder or sphere), the reference point is the site ``reference_point``, the
-bicycle's l_f, l_r come from the wheel bodies, and the filter's limits come from
-the model's ``c3bf_*`` custom numerics (checked against the actuators by the
-model tests).
+cylinder or sphere), the reference point is the site ``reference_point``, and the
+filter's limits come from the model's ``c3bf_*`` custom numerics (checked against
+the actuators by the model tests). What differs between kinds (the unicycle's
+yaw-rate bound, the bicycle's l_f, l_r from its wheel bodies, the root joint) is
+read by the robot's vehicle (``c3bf_mj/vehicles/``), the kind ``robot.xml`` declares
+in its custom text ``c3bf_vehicle``. The shipped robots are the folders of models/.
 """
 
 from __future__ import annotations
@@ -16,15 +18,17 @@ from pathlib import Path
 
 import numpy as np
 
-from c3bf_mj.dynamics import Bicycle, ControlModel, PointMass, Unicycle
+from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import ModelError
 from c3bf_mj.geometry import circle_polygon, rectangle
+from c3bf_mj.vehicles import VEHICLES, Vehicle, vehicle_of
+from c3bf_mj.vehicles.mjcf import KIND_TEXT, declared_kind, numeric, object_id
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
-#: robot name -> control model kind (the shipped robots, in models/<name>/)
-ROBOT_KINDS = {"diff_drive_4x4": "unicycle", "ackermann_1_10": "bicycle", "point_mass": "point_mass"}
-#: the control model kinds a robot can have
-KINDS = ("unicycle", "bicycle", "point_mass")
+#: robot name -> declared vehicle kind (the shipped robots: every models/<name>/robot.xml)
+ROBOT_KINDS = {p.parent.name: declared_kind(p) for p in sorted(MODELS_DIR.glob("*/robot.xml"))}
+#: the vehicle kinds shipped (``VEHICLES`` also holds those added with ``register_vehicle``)
+KINDS = tuple(VEHICLES)
 #: robots added with ``register_robot``: name -> (folder, kind)
 _REGISTERED: dict[str, tuple[Path, str]] = {}
 #: collision bit shared by robot and obstacle geoms, not by the floor
@@ -81,40 +85,27 @@ class RobotSpec:
     delta_max: float | None = None  # rad, virtual bicycle steering angle
     model_path: Path = field(default=Path())
     qpos0: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (nq,) the model's qpos0
-    root_qposadr: tuple[int, ...] = ()  # freejoint address, or the two slide joints' addresses
+    root_qposadr: tuple[int, ...] = ()  # the root joints' qpos addresses (the vehicle's layout)
 
     def __post_init__(self):
         for name in ("reference_offset", "u_min", "u_max", "qpos0"):
             object.__setattr__(self, name, read_only(getattr(self, name)))
 
     @property
-    def root_is_free(self) -> bool:
-        """The chassis hangs on a freejoint (else on two slide joints along world x, y)."""
-        return len(self.root_qposadr) == 1
+    def vehicle(self) -> Vehicle:
+        """The robot's vehicle: everything that depends on its kind."""
+        return vehicle_of(self.kind)
 
     @property
     def root_qpos_columns(self) -> np.ndarray:
-        """qpos indices of the chassis' root: the freejoint's 7 (x, y, z, qw, qx, qy, qz)
-        or the two slides' (x, y)."""
-        if self.root_is_free:
-            return np.arange(self.root_qposadr[0], self.root_qposadr[0] + 7)
-        return np.array(self.root_qposadr, dtype=int)
+        """qpos indices of the chassis' root (the vehicle's layout: a freejoint's 7 or two slides)."""
+        return self.vehicle.root_qpos_columns(self)
 
     def qpos(self, x: np.ndarray) -> np.ndarray:
         """The model's qpos (nq,) for the body pose in state x; other joints at qpos0."""
         q = self.qpos0.copy()
-        px, py, th = self.control_model_pose(x)
-        if self.root_is_free:
-            a = self.root_qposadr[0]
-            q[a : a + 2] = px, py
-            q[a + 3 : a + 7] = np.cos(th / 2), 0.0, 0.0, np.sin(th / 2)
-        else:
-            q[self.root_qposadr[0]], q[self.root_qposadr[1]] = px, py
+        self.vehicle.write_pose(q, self, self.vehicle.pose(x))
         return q
-
-    def control_model_pose(self, x: np.ndarray) -> tuple[float, float, float]:
-        th = 0.0 if self.kind == "point_mass" else float(x[2])
-        return float(x[0]), float(x[1]), th
 
     @property
     def robot_radius(self) -> float:
@@ -122,19 +113,12 @@ class RobotSpec:
         return self.footprint.cover_radius(self.reference_offset)
 
     def control_model(self, heading: float = 0.0) -> ControlModel:
-        if self.kind == "unicycle":
-            return Unicycle(self.reference_offset[0], self.u_min, self.u_max, self.coupled_inputs)
-        if self.kind == "bicycle":
-            return Bicycle(self.l_f, self.l_r, self.u_min, self.u_max)
-        return PointMass(self.u_min, self.u_max, heading=heading)
+        """The vehicle's control model (``heading`` rad: the point mass's direction of travel)."""
+        return self.vehicle.control_model(self, heading)
 
     def speed_limits(self) -> dict[int, tuple[float, float]]:
         """State index -> (lo, hi) for the speed-limit rows."""
-        if self.kind == "unicycle":
-            return {3: self.speed_range, 4: (-self.yaw_rate_max, self.yaw_rate_max)}
-        if self.kind == "bicycle":
-            return {3: self.speed_range}
-        return {2: self.speed_range, 3: self.speed_range}
+        return self.vehicle.speed_limits(self)
 
 
 def robot_names() -> tuple[str, ...]:
@@ -142,16 +126,24 @@ def robot_names() -> tuple[str, ...]:
     return (*ROBOT_KINDS, *_REGISTERED)
 
 
-def register_robot(name: str, folder: str | Path, kind: str) -> RobotSpec:
+def register_robot(name: str, folder: str | Path, kind: str | None = None) -> RobotSpec:
     """Make the MJCF robot in ``folder`` (``robot.xml`` + ``scene.xml``, models/ conventions:
-    docs/api.md) available to scenarios as ``robot: name``, planned with the control model
-    ``kind`` (one of ``KINDS``). Loads and returns its spec, so a model that breaks the
-    conventions is a ModelError now. Registering the same name and folder again is a no-op."""
+    docs/api.md) available to scenarios as ``robot: name``, planned with the vehicle ``kind``
+    (a key of ``VEHICLES``; default: the kind robot.xml declares in its custom text
+    ``c3bf_vehicle``). Loads and returns its spec, so a model that breaks the conventions is a
+    ModelError now. Registering the same name and folder again is a no-op."""
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
         raise ModelError(f"robot name {name!r}: use letters, digits, '_' and '-' only")
-    if kind not in KINDS:
-        raise ModelError(f"robot {name!r}: kind {kind!r} is not valid; valid: {', '.join(KINDS)}")
     folder = Path(folder).resolve()
+    declared = declared_kind(folder / "robot.xml")
+    if kind is None:
+        kind = declared
+    if kind not in VEHICLES:
+        got = f"kind {kind!r} is not valid" if kind is not None else \
+            f"no kind given and robot.xml declares none (<text name=\"{KIND_TEXT}\" data=\"...\"/> in <custom>)"
+        raise ModelError(f"robot {name!r}: {got}; valid: {', '.join(VEHICLES)}")
+    if declared is not None and declared != kind:
+        raise ModelError(f"robot {name!r}: kind {kind!r} given, but {folder / 'robot.xml'} declares {declared!r}")
     if name in ROBOT_KINDS:
         raise ModelError(f"robot {name!r} is a shipped robot; register yours under another name")
     if name in _REGISTERED and _REGISTERED[name] != (folder, kind):
@@ -180,45 +172,31 @@ def load_robot(name: str) -> RobotSpec:
 
     if not path.exists():
         raise ModelError(f"robot {name!r} has no model file at {path}")
+    if kind is None:
+        raise ModelError(f"robot {name!r}: {path} declares no vehicle kind; add <text name=\"{KIND_TEXT}\" "
+                         f"data=\"...\"/> to its <custom> (valid: {', '.join(VEHICLES)})")
+    vehicle = vehicle_of(kind)
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:  # MuJoCo's compiler error, e.g. a bad attribute
         raise ModelError(f"robot {name!r}: {path} does not compile: {exc}") from None
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
-    chassis = _id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis", name)
+    chassis = object_id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis", name)
     R, origin = data.xmat[chassis].reshape(3, 3), data.xpos[chassis]
 
     def to_body(p):
         return (np.asarray(p) - origin) @ R
 
-    ref = to_body(data.site_xpos[_id(model, mujoco.mjtObj.mjOBJ_SITE, "reference_point", name)])[:2]
+    ref = to_body(data.site_xpos[object_id(model, mujoco.mjtObj.mjOBJ_SITE, "reference_point", name)])[:2]
     footprint = _footprint(model, data, to_body, R)
-    input_max = _numeric(model, "c3bf_input_max", name, 2)
-    speed = _numeric(model, "c3bf_speed_range", name, 2)
-    extra: dict = {}
-    if kind == "unicycle":
-        extra["yaw_rate_max"] = float(_numeric(model, "c3bf_yaw_rate_max", name, 1)[0])
-        extra["coupled_inputs"] = bool(_numeric(model, "c3bf_coupled_inputs", name, 1, default=[0.0])[0])
-        u_max = input_max
-    elif kind == "bicycle":
-        front = [to_body(data.xpos[_id(model, mujoco.mjtObj.mjOBJ_BODY, b, name)])[0] for b in ("wheel_fl", "wheel_fr")]
-        rear = [to_body(data.xpos[_id(model, mujoco.mjtObj.mjOBJ_BODY, b, name)])[0] for b in ("wheel_rl", "wheel_rr")]
-        l_f, l_r = float(np.mean(front) - ref[0]), float(ref[0] - np.mean(rear))
-        delta_max = float(input_max[1])
-        beta_max = float(np.arctan(l_r / (l_f + l_r) * np.tan(delta_max)))
-        extra.update(l_f=l_f, l_r=l_r, delta_max=delta_max)
-        u_max = np.array([input_max[0], beta_max])
-    else:
-        u_max = input_max
-    if kind == "point_mass":
-        root = tuple(int(model.jnt_qposadr[_id(model, mujoco.mjtObj.mjOBJ_JOINT, j, name)]) for j in ("slide_x", "slide_y"))
-    else:
-        root = (int(model.jnt_qposadr[model.body_jntadr[chassis]]),)
+    input_max = numeric(model, "c3bf_input_max", name, 2)
+    speed = numeric(model, "c3bf_speed_range", name, 2)
+    u_max, extra = vehicle.read_limits(model, data, to_body, ref, input_max, name)
     return RobotSpec(
         name=name,
         qpos0=model.qpos0.copy(),
-        root_qposadr=root,
+        root_qposadr=vehicle.root_qposadr(model, chassis, name),
         kind=kind,
         footprint=footprint,
         reference_offset=ref,
@@ -228,28 +206,6 @@ def load_robot(name: str) -> RobotSpec:
         model_path=path,
         **extra,
     )
-
-
-def _id(model, objtype, obj_name: str, robot: str) -> int:
-    import mujoco
-
-    i = mujoco.mj_name2id(model, objtype, obj_name)
-    if i < 0:
-        raise ModelError(f"robot {robot!r}: model has no {objtype.name[6:].lower()} named {obj_name!r}")
-    return i
-
-
-def _numeric(model, key: str, robot: str, size: int, default=None) -> np.ndarray:
-    """The custom numeric ``key`` (size,); ``default`` when the model has none (else ModelError)."""
-    for i in range(model.nnumeric):
-        if model.numeric(i).name == key:
-            data = np.asarray(model.numeric(i).data, dtype=float)
-            if data.size != size:
-                raise ModelError(f"robot {robot!r}: custom numeric {key!r} needs {size} values, has {data.size}")
-            return data
-    if default is not None:
-        return np.asarray(default, dtype=float)
-    raise ModelError(f"robot {robot!r}: model lacks the custom numeric {key!r}")
 
 
 def _footprint(model, data, to_body, R) -> Footprint:

@@ -50,12 +50,8 @@ class RunResult:
 
 
 def initial_state(scn: Scenario, spec: RobotSpec) -> np.ndarray:
-    i = scn.initial
-    if spec.kind == "unicycle":
-        return np.array([i.x, i.y, i.theta, i.v, i.omega])
-    if spec.kind == "bicycle":
-        return np.array([i.x, i.y, i.theta, i.v])
-    return np.array([i.x, i.y, i.v * np.cos(i.theta), i.v * np.sin(i.theta)])
+    """x0 (n,) of the robot's vehicle from the scenario's ``initial:`` section."""
+    return spec.vehicle.initial_state(scn.initial)
 
 
 def make_controller(scn: Scenario, model: ControlModel):

@@ -148,8 +148,6 @@ class LaneKeepingRef(Section):
     k_soft: Positive = 0.5  # m/s, Stanley softening (car)
 
 
-#: the gains of ``lane_keeping`` that each robot uses (the others are errors when set)
-LANE_GAINS = {"diff_drive_4x4": ("k_lat", "k_head", "k2"), "ackermann_1_10": ("k", "k_soft")}
 #: filter.cone_radius: what the cone's radius adds to the obstacle's bounding radius (+ margin)
 CONE_RADII = ("covering", "paper")
 MAX_APEX_OFFSET = 1.0  #: m, filter.l
@@ -407,23 +405,28 @@ def parse_scenario(data: Any, source: str = "<scenario>") -> Scenario:
     return scn
 
 
+def _robots_where(can) -> str:
+    """The robots whose vehicle satisfies ``can(vehicle)``, as 'a or b' (for messages)."""
+    names = [r for r in robot_names() if can(load_robot(r).vehicle)]
+    return " or ".join(names) if names else "no robot"
+
+
 def cross_field_problems(scn: Scenario) -> list[str]:
     """Checks that span fields, as ``path: message`` strings."""
     out = []
-    kind = load_robot(scn.robot).kind
-    if scn.reference.type == "stanley" and kind != "bicycle":
-        out.append(f"reference.type: 'stanley' steers a car (robot ackermann_1_10), not {scn.robot}; valid here: 'velocity_p'")
-    if scn.reference.type == "lane_keeping":
-        if scn.robot not in LANE_GAINS:
-            out.append(f"reference.type: 'lane_keeping' needs diff_drive_4x4 or ackermann_1_10, not {scn.robot}; "
-                       "valid here: 'velocity_p'")
-        else:
-            for name in sorted(scn.reference.model_fields_set - {"type", "v_des", "lane_point", "lane_heading", "k1"}):
-                if name not in LANE_GAINS[scn.robot]:
-                    out.append(f"reference.{name}: not a lane_keeping gain of {scn.robot}; valid: "
-                               + ", ".join(LANE_GAINS[scn.robot]))
-    if scn.filter.l is not None and scn.robot != "diff_drive_4x4":
-        out.append(f"filter.l: applies to diff_drive_4x4 (the unicycle's apex offset) only, not {scn.robot}")
+    vehicle = load_robot(scn.robot).vehicle
+    if scn.reference.type not in vehicle.references:
+        able = _robots_where(lambda v: scn.reference.type in v.references)
+        out.append(f"reference.type: {scn.reference.type!r} needs {able}, not {scn.robot}; valid here: "
+                   + ", ".join(repr(r) for r in vehicle.references))
+    elif scn.reference.type == "lane_keeping":
+        gains = vehicle.lane_keeping_gains
+        for name in sorted(scn.reference.model_fields_set - {"type", "v_des", "lane_point", "lane_heading", "k1"}):
+            if name not in gains:
+                out.append(f"reference.{name}: not a lane_keeping gain of {scn.robot}; valid: " + ", ".join(gains))
+    if scn.filter.l is not None and not vehicle.apex_offset_settable:
+        out.append(f"filter.l: applies to {_robots_where(lambda v: v.apex_offset_settable)} (the unicycle's apex "
+                   f"offset) only, not {scn.robot}")
     from c3bf_mj.plants.mismatch import mismatch_problems
 
     out += mismatch_problems(scn.mismatch, scn.robot, scn.plant)
@@ -437,8 +440,8 @@ def cross_field_problems(scn: Scenario) -> list[str]:
         out.append(f"control_hz: duration * control_hz = {scn.duration * scn.control_hz:.6g} control ticks is beyond "
                    f"the cap of {MAX_TICKS} ticks (the trace is held in memory)")
     out += physics_dt_problems(scn.physics_dt, scn.control_hz)
-    if kind != "unicycle" and scn.initial.omega != 0.0:
-        out.append(f"initial.omega: applies to diff_drive_4x4 only, not {scn.robot}")
+    if not vehicle.has_yaw_rate and scn.initial.omega != 0.0:
+        out.append(f"initial.omega: applies to {_robots_where(lambda v: v.has_yaw_rate)} only, not {scn.robot}")
     if scn.noise != Noise() and scn.perception.robot.model_dump(exclude={"latency"}) != RobotPerception().model_dump(exclude={"latency"}):
         out.append("noise: set the robot's noise in perception.robot or in noise, not both")
     for path, value in (("perception.robot.latency", scn.perception.robot.latency), ("actuation.delay", scn.actuation.delay)):
@@ -537,25 +540,25 @@ UNION_TAGS = {
 
 
 def _message(err: dict, path: str) -> str:
-    kind, msg = err["type"], err["msg"]
-    if kind == "extra_forbidden":
+    error_type, msg = err["type"], err["msg"]
+    if error_type == "extra_forbidden":
         return "unknown key"
-    if kind == "missing":
+    if error_type == "missing":
         return "required field is missing"
-    if kind == "finite_number":
+    if error_type == "finite_number":
         return f"must be a finite number, got {err.get('input')!r}"
-    if kind == "union_tag_invalid":
+    if error_type == "union_tag_invalid":
         return f"unknown type {err['ctx']['tag']!r}; valid: {err['ctx']['expected_tags']}"
-    if kind == "union_tag_not_found":
+    if error_type == "union_tag_not_found":
         section = path.rsplit(".", 1)[-1]
         return f"needs a 'type'; valid: {UNION_TAGS.get(section, '(see the README)')}"
-    if kind == "literal_error":
+    if error_type == "literal_error":
         return f"{err.get('input')!r} is not valid; valid: {err['ctx']['expected']}"
-    if kind == "value_error":
+    if error_type == "value_error":
         return msg.removeprefix("Value error, ")
-    if kind == "too_long":
+    if error_type == "too_long":
         return f"has {err['ctx']['actual_length']} items; the cap is {err['ctx']['max_length']}"
-    if kind == "too_short":
+    if error_type == "too_short":
         return f"has {err['ctx']['actual_length']} items; needs at least {err['ctx']['min_length']}"
     got = err.get("input")
     if isinstance(got, float) and math.isnan(got):

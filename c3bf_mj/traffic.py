@@ -101,13 +101,13 @@ def generate(spec: TrafficSpec, scene: dict, rng: np.random.Generator, where: st
     out = []
     for j in range(spec.count):
         for _ in range(MAX_TRIES):
-            kind = spec.pattern if spec.pattern != "mixed" else ("crossing" if rng.random() < 0.5 else "oncoming")
+            pattern = spec.pattern if spec.pattern != "mixed" else ("crossing" if rng.random() < 0.5 else "oncoming")
             radius = float(rng.uniform(*spec.radius))
             speed = float(rng.uniform(*spec.speed))
             s = float(rng.uniform(*spec.band))
             q = start + s * e + float(rng.uniform(-spec.lateral, spec.lateral)) * e_perp
             t_c = max(s / v_des + float(rng.uniform(-spec.spread, spec.spread)), 0.0)
-            base = (e_perp if rng.random() < 0.5 else -e_perp) if kind == "crossing" else -e
+            base = (e_perp if rng.random() < 0.5 else -e_perp) if pattern == "crossing" else -e
             a = float(rng.uniform(-spec.heading_jitter, spec.heading_jitter))
             u = speed * np.array([np.cos(a) * base[0] - np.sin(a) * base[1], np.sin(a) * base[0] + np.cos(a) * base[1]])
             c0 = q - t_c * u
@@ -117,7 +117,7 @@ def generate(spec: TrafficSpec, scene: dict, rng: np.random.Generator, where: st
         else:
             raise ScenarioError(f"{where}: obstacle {j}: no draw in {MAX_TRIES} kept the start and goal clear; "
                                 f"widen traffic.band or traffic.lateral, or lower traffic.clear")
-        out.append({"name": f"{kind}_{j:03d}", "shape": {"type": "circle", "radius": round(radius, 6), "height": spec.height},
+        out.append({"name": f"{pattern}_{j:03d}", "shape": {"type": "circle", "radius": round(radius, 6), "height": spec.height},
                     "motion": {"type": "constant_velocity", "position": [round(float(c0[0]), 6), round(float(c0[1]), 6)],
                                "velocity": [round(float(u[0]), 6), round(float(u[1]), 6)]}})
     return out

@@ -20,8 +20,6 @@ C3BF's apex 0.15 m ahead; the car's point is its centre of mass for both).
 
 from __future__ import annotations
 
-import numpy as np
-
 from c3bf_mj.barriers.dpcbf import DynamicParabolic
 from c3bf_mj.barriers.ellipse import EllipseCBF
 from c3bf_mj.barriers.hocbf import HOCBF
@@ -30,22 +28,20 @@ BASELINES = ("ellipse", "hocbf", "dpcbf")
 
 
 def ellipse_robot_radius(robot_spec) -> float:
-    """Radius (m) about the ellipse's point (body-frame origin for the unicycle's
-    axle, the reference point otherwise) that covers the whole footprint."""
-    if robot_spec.kind == "unicycle":
-        return robot_spec.footprint.cover_radius(np.zeros(2))
-    return robot_spec.robot_radius
+    """Radius (m) about the ellipse's point (the vehicle's ``ellipse_offset``: body-frame
+    origin for the unicycle's axle, the reference point otherwise) that covers the whole footprint."""
+    return robot_spec.footprint.cover_radius(robot_spec.vehicle.ellipse_offset(robot_spec))
 
 
 def make(filter_spec, robot_spec):
     """The barrier for ``filter_spec.type`` in ``BASELINES``; ValueError otherwise."""
-    kind = filter_spec.type
-    if kind == "dpcbf":
+    ftype = filter_spec.type
+    if ftype == "dpcbf":
         f = filter_spec
         return DynamicParabolic(robot_spec.robot_radius, f.margin, f.gamma, f.dpcbf_k_lambda, f.dpcbf_k_mu, f.dpcbf_scale)
     radius = ellipse_robot_radius(robot_spec)
-    if kind == "ellipse":
+    if ftype == "ellipse":
         return EllipseCBF(radius, filter_spec.margin, filter_spec.gamma, point="axle")
-    if kind == "hocbf":
+    if ftype == "hocbf":
         return HOCBF(radius, filter_spec.margin, filter_spec.gamma, filter_spec.hocbf_kappa, point="axle")
-    raise ValueError(f"filter.type {kind!r} is not a baseline; valid: {', '.join(BASELINES)}")
+    raise ValueError(f"filter.type {ftype!r} is not a baseline; valid: {', '.join(BASELINES)}")

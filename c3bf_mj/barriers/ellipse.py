@@ -43,7 +43,7 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
-from c3bf_mj.dynamics import ControlModel, Unicycle
+from c3bf_mj.dynamics import ControlModel
 
 POINTS = ("axle", "reference")
 
@@ -58,13 +58,8 @@ def ellipse_point(model: ControlModel, x: np.ndarray, point: str = "axle"):
     """
     if point not in POINTS:
         raise ValueError(f"ellipse point must be one of {POINTS}, got {point!r}")
-    if point == "axle" and isinstance(model, Unicycle):
-        th, v = x[2], x[3]
-        c, s = np.cos(th), np.sin(th)
-        Jp = np.zeros((2, 5))
-        Jp[0, 0] = Jp[1, 1] = 1.0
-        Jq = np.array([[0.0, 0.0, -v * s, c, 0.0], [0.0, 0.0, v * c, s, 0.0]])
-        return np.array([x[0], x[1]]), Jp, np.array([v * c, v * s]), Jq
+    if point == "axle":  # the body frame's origin: the unicycle's axle, the others' reference point
+        return model.origin_point(x)
     p, Jp = model.reference_point(x)
     q, Jq = model.reference_velocity(x)  # == dp/dx f(x) for every model (tested)
     return p, Jp, q, Jq

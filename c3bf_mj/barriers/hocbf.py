@@ -85,9 +85,7 @@ class SlipHOCBF(HOCBF):
         self.beta = float(beta)
 
     def value_and_gradient(self, model, x, t, obstacles):
-        from c3bf_mj.dynamics import Bicycle
-
-        if not isinstance(model, Bicycle):
+        if not model.slip_input:
             raise TypeError("SlipHOCBF is the bicycle's HOCBF")
         _, M, Md, h1, (_, Jp, q, Jq) = self.h1.terms(model, x, obstacles)
         th, v, b = x[2], x[3], self.beta

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from c3bf_mj.dynamics import Bicycle, ControlModel, Unicycle
+from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.dynamics.base import wrap_angle
 
 
@@ -28,8 +28,8 @@ class LaneKeeping:
     """
 
     def __init__(self, model: ControlModel, spec, length: float = 10.0):
-        if not isinstance(model, (Unicycle, Bicycle)):
-            raise TypeError("LaneKeeping steers a unicycle or a bicycle model")
+        if model.yaw_rate_index is None and not model.slip_input:
+            raise TypeError("LaneKeeping steers a model with a yaw-rate state (unicycle) or a slip input (bicycle)")
         self.model = model
         self.v_des, self.k1 = float(spec.v_des), float(spec.k1)
         self.k_lat, self.k_head, self.k2 = float(spec.k_lat), float(spec.k_head), float(spec.k2)
@@ -47,9 +47,9 @@ class LaneKeeping:
         m, th, v = self.model, x[2], x[3]
         psi = wrap_angle(th - self.heading)
         a = self.k1 * (self.v_des - v)
-        if isinstance(m, Unicycle):
+        if m.yaw_rate_index is not None:  # steer through the yaw rate (the unicycle)
             omega_des = -self.k_lat * self.lateral_error(x[:2]) - self.k_head * psi
-            return np.array([a, self.k2 * (omega_des - x[4])])
+            return np.array([a, self.k2 * (omega_des - x[m.yaw_rate_index])])
         front = x[:2] + m.l_f * np.array([np.cos(th), np.sin(th)])
         delta = -psi + np.arctan2(-self.k * self.lateral_error(front), self.k_soft + abs(v))
         return np.array([a, m.beta_from_delta(np.clip(delta, -np.pi / 2 + 1e-3, np.pi / 2 - 1e-3))])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.controllers.spline import CubicPath
-from c3bf_mj.dynamics import Bicycle
+from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.dynamics.base import wrap_angle
 
 
@@ -17,9 +17,9 @@ class Stanley:
     the model's steering range and mapped to beta; ``a = k1 (v_des - v)``.
     """
 
-    def __init__(self, model: Bicycle, path: CubicPath, v_des: float, k: float, k_soft: float, k1: float):
-        if not isinstance(model, Bicycle):
-            raise TypeError("Stanley steers a bicycle model")
+    def __init__(self, model: ControlModel, path: CubicPath, v_des: float, k: float, k_soft: float, k1: float):
+        if not model.slip_input:
+            raise TypeError("Stanley steers a model with a slip input (the bicycle)")
         self.model, self.path_ = model, path
         self.v_des, self.k, self.k_soft, self.k1 = float(v_des), float(k), float(k_soft), float(k1)
         self._index: int | None = None

@@ -51,6 +51,9 @@ class ControlModel(ABC):
     theta_index: int | None = None
     #: index of the yaw rate in x when it is a state (the unicycle), else None
     yaw_rate_index: int | None = None
+    #: the second input is a kinematic bicycle's slip angle beta (rad): the steering angle at
+    #: the front axle, ``l_f`` ahead, is ``delta_from_beta(beta)`` (the bicycle)
+    slip_input: bool = False
 
     def __init__(self, u_min: np.ndarray, u_max: np.ndarray, coupled: bool = False):
         self.u_min = np.asarray(u_min, dtype=float)
@@ -97,6 +100,19 @@ class ControlModel(ABC):
     @abstractmethod
     def reference_velocity(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Velocity the cone constrains, v (2,) m/s, and its Jacobian dv/dx (2, n)."""
+
+    def origin_point(self, x: np.ndarray):
+        """The body frame's origin (the unicycle's drive axle; for the other models the reference
+        point): p (2,) m, dp/dx (2, n), its velocity with zero input q = dp/dx f(x) (2,) m/s and
+        dq/dx (2, n)."""
+        p, Jp = self.reference_point(x)
+        q, Jq = self.reference_velocity(x)  # == dp/dx f(x) when the point is the reference point (tested)
+        return p, Jp, q, Jq
+
+    def velocity_p(self, x: np.ndarray, v_des: float, k1: float, k2: float) -> np.ndarray:
+        """The paper's velocity P-law u (m,) (`eqn: Reference controls`): track the forward speed
+        v_des (m/s) with gain k1 (1/s), damp the turn with k2 (1/s) where it is a state."""
+        raise TypeError(f"VelocityP has no law for {type(self).__name__}")
 
     def kinematics(self, x: np.ndarray) -> Kinematics:
         """The terms the barriers need at x (n,), as floats (same values as the array methods)."""

@@ -22,6 +22,7 @@ class Bicycle(ControlModel):
     state_names = ("x", "y", "theta", "v")
     input_names = ("a", "beta")
     theta_index = 2
+    slip_input = True
 
     def __init__(self, l_f: float, l_r: float, u_min, u_max):
         super().__init__(u_min, u_max)
@@ -78,6 +79,10 @@ class Bicycle(ControlModel):
         vel, J = (v * c, v * s), ((0.0, 0.0, -v * s, c), (0.0, 0.0, v * c, s))
         return Kinematics(xs, (px, py), _JP, vel, J, vel, J, (v * c, v * s, 0.0, 0.0),
                           ((0.0, 0.0, 0.0, 1.0), (-v * s, v * c, v / self.l_r, 0.0)), (px, py, th))
+
+    def velocity_p(self, x, v_des, k1, k2):
+        """``(a, beta) = (k1 (v_des - v), 0)``."""
+        return np.array([k1 * (v_des - x[3]), 0.0])
 
     def speed(self, x):
         return float(x[3])

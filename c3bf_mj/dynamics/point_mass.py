@@ -60,6 +60,11 @@ class PointMass(ControlModel):
     def braking_deceleration(self):
         return float(min(np.min(-self.u_min), np.min(self.u_max)))  # a box gives at least this along any direction
 
+    def velocity_p(self, x, v_des, k1, k2):
+        """``a = k1 (v_des e - v)`` with e the model's heading."""
+        e = np.array([np.cos(self.heading), np.sin(self.heading)])
+        return k1 * (v_des * e - x[2:4])
+
     def speed(self, x):
         return float(self._e @ x[2:4])
 

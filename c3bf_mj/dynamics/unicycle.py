@@ -88,6 +88,19 @@ class Unicycle(ControlModel):
         c, s = np.cos(th), np.sin(th)
         return np.c_[v * c - self.l * w * s, v * s + self.l * w * c]
 
+    def origin_point(self, x):
+        """The drive axle's centre (x, y) and its velocity (v cos theta, v sin theta)."""
+        th, v = x[2], x[3]
+        c, s = np.cos(th), np.sin(th)
+        Jp = np.zeros((2, 5))
+        Jp[0, 0] = Jp[1, 1] = 1.0
+        Jq = np.array([[0.0, 0.0, -v * s, c, 0.0], [0.0, 0.0, v * c, s, 0.0]])
+        return np.array([x[0], x[1]]), Jp, np.array([v * c, v * s]), Jq
+
+    def velocity_p(self, x, v_des, k1, k2):
+        """``(a, alpha) = (k1 (v_des - v), -k2 omega)``."""
+        return np.array([k1 * (v_des - x[3]), -k2 * x[4]])
+
     def translational_velocity(self, x):
         th, v = x[2], x[3]
         c, s = np.cos(th), np.sin(th)

@@ -1,4 +1,5 @@
-"""Low-level mappings: the filter's input u* -> actuator targets, one per robot kind.
+"""Low-level mappings: the filter's input u* -> actuator targets, one per robot kind (each
+vehicle in ``c3bf_mj/vehicles/`` builds its own).
 
 - ``SkidSteerDrive`` (unicycle, 4x4 UGV): target v and omega integrate the
   commanded (a, alpha); wheel speeds ``(v -+ omega * B / 2) / r`` with the
@@ -165,3 +166,11 @@ class ForceDrive:
     def __call__(self, u, x_hat, dt, data):
         force = self.mass * np.asarray(u) + self.damping * x_hat[2:4]
         data.ctrl[self.ids] = np.clip(force, self.lo, self.hi)
+
+
+def skid_factor_of(model) -> float:
+    """The effective-track factor stored in the model (``c3bf_skid_factor``), 1.0 if absent."""
+    for i in range(model.nnumeric):
+        if model.numeric(i).name == "c3bf_skid_factor":
+            return float(model.numeric(i).data[0])
+    return 1.0

@@ -27,7 +27,7 @@ from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import ContractError
 from c3bf_mj.obstacles import ConstantVelocity
 from c3bf_mj.plants.base import Measurement, Plant
-from c3bf_mj.plants.drives import AckermannDrive, ForceDrive, SkidSteerDrive
+from c3bf_mj.plants.drives import skid_factor_of  # noqa: F401  (re-exported)
 from c3bf_mj.plants.mismatch import apply_mismatch
 from c3bf_mj.plants.world import compose_world, obstacle_body_name
 from c3bf_mj.robots import OBSTACLE_BIT, RobotSpec
@@ -97,7 +97,9 @@ class MujocoPlant(Plant):
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
                        for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro")}
         self._vel_adr, self._gyro_adr = self.sensor["chassis_linvel"].start, self.sensor["chassis_gyro"].start
-        self.drive = self._make_drive(self.nominal_m)
+        # the drive is tuned on the nominal model (its wheel radius, track and mass)
+        self.drive = spec.vehicle.make_drive(self.nominal_m, spec, model)
+        self._sensors_to_state = spec.vehicle.state_from_sensors
         self._fromto = np.zeros(6)
         self.step_log: list | None = None
         self._contacts = 0
@@ -109,36 +111,10 @@ class MujocoPlant(Plant):
                            for g in self.robot_geoms), default=0.0)
 
     # -- set-up ----------------------------------------------------------------
-    def _make_drive(self, m):
-        """The drive for this robot kind, its radius, track and mass read from model ``m``."""
-        s = self.spec
-        if s.kind == "unicycle":
-            return SkidSteerDrive(m, s.speed_range, s.yaw_rate_max, skid_factor_of(m))
-        if s.kind == "bicycle":
-            return AckermannDrive(m, self.model, s.speed_range, s.delta_max)
-        return ForceDrive(m)
-
     def _set_initial_state(self, x0):
         mj, m, d = self.mj, self.m, self.d
         mj.mj_resetData(m, d)
-        if self.spec.kind == "point_mass":
-            for j, (name, p, v) in enumerate((("slide_x", x0[0], x0[2]), ("slide_y", x0[1], x0[3]))):
-                jid = mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, name)
-                d.qpos[m.jnt_qposadr[jid]] = p - m.body_pos[self.chassis][j]
-                d.qvel[m.jnt_dofadr[jid]] = v
-        else:
-            x, y, th, v = x0[:4]
-            omega = x0[4] if self.spec.kind == "unicycle" else 0.0
-            jid = m.body_jntadr[self.chassis]
-            qa, va = m.jnt_qposadr[jid], m.jnt_dofadr[jid]
-            d.qpos[qa : qa + 3] = [x, y, m.body_pos[self.chassis][2]]
-            d.qpos[qa + 3 : qa + 7] = [np.cos(th / 2), 0.0, 0.0, np.sin(th / 2)]
-            d.qvel[va : va + 3] = [v * np.cos(th), v * np.sin(th), 0.0]
-            d.qvel[va + 5] = omega
-            for wheel in ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr"):
-                w = mj.mj_name2id(m, mj.mjtObj.mjOBJ_JOINT, wheel)
-                geom = int(np.flatnonzero(m.geom_bodyid == m.jnt_bodyid[w])[0])
-                d.qvel[m.jnt_dofadr[w]] = v / m.geom_size[geom][0]
+        self.spec.vehicle.set_mujoco_state(m, d, self.chassis, x0)
         self.drive.reset(x0)
         self._pose_obstacles(0.0, np.arange(len(self.field)))  # all once; later only the moving ones
         mj.mj_forward(m, d)
@@ -210,16 +186,8 @@ class MujocoPlant(Plant):
 
     def state(self):
         s = self.d.sensordata.tolist()
-        pos, q = s[self.sensor["chassis_pos"]], s[self.sensor["chassis_quat"]]
-        vel, gyro = s[self.sensor["chassis_linvel"]], s[self.sensor["chassis_gyro"]]
-        if self.spec.kind == "point_mass":
-            return np.array([pos[0], pos[1], vel[0], vel[1]])
-        w, qx, qy, qz = q
-        yaw = np.arctan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        if self.spec.kind == "unicycle":
-            return np.array([pos[0], pos[1], yaw, vel[0], gyro[2]])
-        speed = np.copysign(np.hypot(vel[0], vel[1]), vel[0])
-        return np.array([pos[0], pos[1], yaw, speed])
+        return self._sensors_to_state(s[self.sensor["chassis_pos"]], s[self.sensor["chassis_quat"]],
+                                      s[self.sensor["chassis_linvel"]], s[self.sensor["chassis_gyro"]])
 
     def qpos(self):
         return self.d.qpos.copy()
@@ -250,11 +218,3 @@ class MujocoPlant(Plant):
             for i in range(len(self.d.warning))
             if self.d.warning[i].number
         }
-
-
-def skid_factor_of(model) -> float:
-    """The effective-track factor stored in the model (``c3bf_skid_factor``), 1.0 if absent."""
-    for i in range(model.nnumeric):
-        if model.numeric(i).name == "c3bf_skid_factor":
-            return float(model.numeric(i).data[0])
-    return 1.0

@@ -1,6 +1,6 @@
 """The robot's MuJoCo bodies for the recording: their geoms (static, in body frames) and
 their poses per instant, by forward kinematics on the trace's qpos (the layout of
-``RobotSpec.root_qpos_columns``)."""
+``RobotSpec.root_qpos_columns``, the vehicle's)."""
 
 from __future__ import annotations
 
@@ -27,8 +27,8 @@ class RobotBodies:
         self.paths = [f"world/robot/{part(self._name(mujoco.mjtObj.mjOBJ_BODY, b))}" for b in self.ids]
         # qpos columns of the root joint (None: mj_kinematics per row) and of the other joints
         self.root_q = spec.root_qpos_columns
-        self.root_free = spec.root_is_free
-        self.identity_root = np.array([0, 0, 0, 1.0, 0, 0, 0]) if self.root_free else np.zeros(2)
+        self.vehicle = spec.vehicle  # the root's layout: identity qpos, root qpos rows -> transforms
+        self.identity_root = self.vehicle.identity_root
         self.other_q = np.setdiff1d(np.arange(self.m.nq), self.root_q)
 
     def _name(self, objtype, i: int) -> str:
@@ -48,13 +48,7 @@ class RobotBodies:
             d.qpos[self.root_q] = self.identity_root
             mj.mj_kinematics(m, d)
             rel_p, rel_q = d.xpos[bodies].copy(), d.xquat[bodies].copy()  # relative to the root frame
-            rq = qpos[:, self.root_q]
-            if self.root_free:
-                t, q = rq[:, :3], rq[:, 3:7]
-            else:  # two slide joints: translation only
-                t = np.zeros((n, 3))
-                t[:, :2] = rq
-                q = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+            t, q = self.vehicle.root_transforms(qpos[:, self.root_q])
             pos = t[:, None, :] + np.einsum("nij,bj->nbi", rotations(q), rel_p)
             quat = _qmul(q[:, None, :], rel_q[None, :, :])
         else:

@@ -174,7 +174,7 @@ def series_table(scene) -> list[Series]:
                    _lines([f"sensed {n}" for n in obs], cols), sensed))
         add(Series("plots/lg_norm", TICK, _scalars(lambda bt: bt.lg_norm),
                    _lines([f"|Lg h| {n}" for n in obs], cols), sensed))
-    steering = getattr(scene.model, "delta_from_beta", None)  # models with a slip angle input (the car)
+    steering = scene.model.delta_from_beta if scene.model.slip_input else None  # a slip angle input (the car)
     if steering is not None:
         panel = "beta and delta (rad)"
         add(plot("plots/steering/beta", TICK, lambda bt: bt.u[:, 1], "beta*", series_color(0), panel))

@@ -110,6 +110,8 @@
   </sensor>
 
   <custom>
+    <!-- the vehicle kind the filter plans with (c3bf_mj/vehicles/, a key of VEHICLES) -->
+    <text name="c3bf_vehicle" data="bicycle"/>
     <!-- controller-level limits used by the safety filter -->
     <numeric name="c3bf_input_max" data="2.0 0.40"/>     <!-- a_max [m/s^2], delta_max [rad] (virtual bicycle angle) -->
     <numeric name="c3bf_speed_range" data="-1.0 2.0"/>   <!-- v_min, v_max [m/s] -->

@@ -75,6 +75,8 @@
   </sensor>
 
   <custom>
+    <!-- the vehicle kind the filter plans with (c3bf_mj/vehicles/, a key of VEHICLES) -->
+    <text name="c3bf_vehicle" data="unicycle"/>
     <!-- controller-level limits used by the safety filter -->
     <numeric name="c3bf_input_max" data="1.0 2.0"/>      <!-- a_max [m/s^2], alpha_max [rad/s^2] -->
     <numeric name="c3bf_speed_range" data="-0.5 1.5"/>   <!-- v_min, v_max [m/s] -->

@@ -40,6 +40,8 @@
   </sensor>
 
   <custom>
+    <!-- the vehicle kind the filter plans with (c3bf_mj/vehicles/, a key of VEHICLES) -->
+    <text name="c3bf_vehicle" data="point_mass"/>
     <!-- controller-level limits used by the safety filter (per axis) -->
     <numeric name="c3bf_input_max" data="1.0 1.0"/>      <!-- a_max_x, a_max_y [m/s^2] -->
     <numeric name="c3bf_speed_range" data="-1.0 1.0"/>   <!-- v_min, v_max per axis [m/s] -->
