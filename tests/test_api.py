@@ -178,7 +178,7 @@ def test_a_registered_robot_runs_and_is_found_by_scenarios(tmp_path):
 
 
 def test_register_robot_refuses_what_breaks_the_conventions(tmp_path):
-    with pytest.raises(ModelError, match="kind 'tank' is not valid; valid: unicycle, bicycle, point_mass"):
+    with pytest.raises(ModelError, match="kind 'tank' is not valid; valid: bicycle, point_mass, unicycle"):
         register_robot("r1", ROOT / "models" / "point_mass", kind="tank")
     with pytest.raises(ModelError, match="'point_mass' is a shipped robot"):
         register_robot("point_mass", ROOT / "models" / "point_mass", kind="point_mass")

@@ -16,6 +16,7 @@ type is covered the moment the schema accepts it.
 
 from __future__ import annotations
 
+import zlib
 from typing import get_args
 
 import numpy as np
@@ -102,7 +103,7 @@ def test_gradients_match_finite_differences(robot, label):
     spec = load_robot(robot)
     model = spec.control_model(heading=0.3)
     barrier = _barriers(robot)[label]
-    rng = np.random.default_rng([41, ROBOTS.index(robot), len(label)])
+    rng = np.random.default_rng([41, _seed(robot), len(label)])
     checked = 0
     for trial in range(150):
         x = random_state(model, rng)
@@ -126,6 +127,11 @@ def test_gradients_match_finite_differences(robot, label):
     assert checked >= 100 or isinstance(barrier, SpeedLimits), checked
 
 
+def _seed(robot: str) -> int:
+    """A robot's seed from its name: adding a model to models/ leaves the others' draws alone."""
+    return zlib.crc32(robot.encode())
+
+
 def _rows(barrier, model, x, t, obs) -> Rows:
     return barrier.rows(model, x, t, obs)
 
@@ -135,7 +141,7 @@ def test_rows_match_the_closed_loop_derivative_along_trajectories(robot, label):
     spec = load_robot(robot)
     model = spec.control_model(heading=0.3)
     barrier = _barriers(robot)[label]
-    rng = np.random.default_rng([43, ROBOTS.index(robot), len(label)])
+    rng = np.random.default_rng([43, _seed(robot), len(label)])
     dt, steps, compared = 1e-4, 100, 0
     for trajectory in range(8):
         x = random_state(model, rng)

@@ -1,47 +1,24 @@
 """The vehicle registry: one ``Vehicle`` per robot kind, keyed by the kind a robot.xml declares
 (``<custom><text name="c3bf_vehicle" data="unicycle"/></custom>``).
 
-Adding a kind is one module with a ``Vehicle`` subclass and ``register_vehicle(MyVehicle())``
-(README, "Adding a vehicle"); nothing else dispatches on the kind.
+Every module of this package but ``base``, ``mjcf`` and ``registry`` is a kind: it defines a
+``Vehicle`` subclass and registers it (``register_vehicle(MyVehicle())``). Adding a kind is one
+such module (README, "Adding a vehicle"); nothing else dispatches on the kind.
 """
 
 from __future__ import annotations
 
-from c3bf_mj.errors import ModelError
+import importlib
+import pkgutil
+
 from c3bf_mj.vehicles.base import Vehicle
-from c3bf_mj.vehicles.bicycle import BicycleVehicle
-from c3bf_mj.vehicles.point_mass import PointMassVehicle
-from c3bf_mj.vehicles.unicycle import UnicycleVehicle
+from c3bf_mj.vehicles.registry import VEHICLES, register_vehicle, vehicle_of
 
-#: kind -> its vehicle (the shipped kinds, then the registered ones)
-VEHICLES: dict[str, Vehicle] = {}
+#: the modules of this package that are not a kind
+_NOT_KINDS = ("base", "mjcf", "registry")
 
-
-def register_vehicle(vehicle: Vehicle) -> Vehicle:
-    """Make ``vehicle`` the one for ``vehicle.kind`` (robot.xml files declaring that kind use it).
-    Registering another instance of the same class again is a no-op; a different class for a
-    kind already taken is a ModelError."""
-    if not isinstance(vehicle, Vehicle):
-        raise ModelError(f"register_vehicle: expected a c3bf_mj.vehicles.Vehicle instance, got {type(vehicle).__name__}")
-    kind = getattr(vehicle, "kind", None)
-    if not isinstance(kind, str) or not kind.replace("_", "").isalnum():
-        raise ModelError(f"register_vehicle: {type(vehicle).__name__}.kind must be a name of letters, digits and '_', got {kind!r}")
-    old = VEHICLES.get(kind)
-    if old is not None and type(old) is not type(vehicle):
-        raise ModelError(f"vehicle kind {kind!r} is already registered as {type(old).__name__}")
-    VEHICLES.setdefault(kind, vehicle)
-    return VEHICLES[kind]
-
-
-def vehicle_of(kind: str) -> Vehicle:
-    """The vehicle of ``kind``; ModelError naming the valid kinds."""
-    try:
-        return VEHICLES[kind]
-    except KeyError:
-        raise ModelError(f"vehicle kind {kind!r} is not valid; valid: {', '.join(VEHICLES)}") from None
-
-
-for _v in (UnicycleVehicle(), BicycleVehicle(), PointMassVehicle()):
-    register_vehicle(_v)
+for _module in sorted(m.name for m in pkgutil.iter_modules(__path__)):
+    if _module not in _NOT_KINDS:
+        importlib.import_module(f"{__name__}.{_module}")
 
 __all__ = ["VEHICLES", "Vehicle", "register_vehicle", "vehicle_of"]

@@ -8,6 +8,7 @@ import numpy as np
 from c3bf_mj.dynamics import Bicycle
 from c3bf_mj.vehicles.base import Vehicle, yaw_of
 from c3bf_mj.vehicles.mjcf import object_id
+from c3bf_mj.vehicles.registry import register_vehicle
 
 
 class BicycleVehicle(Vehicle):
@@ -48,3 +49,6 @@ class BicycleVehicle(Vehicle):
         from c3bf_mj.plants.drives import AckermannDrive
 
         return AckermannDrive(m, model, spec.speed_range, spec.delta_max)
+
+
+register_vehicle(BicycleVehicle())

@@ -7,6 +7,7 @@ import numpy as np
 
 from c3bf_mj.dynamics import PointMass
 from c3bf_mj.vehicles.base import Vehicle, joint_qposadr
+from c3bf_mj.vehicles.registry import register_vehicle
 
 SLIDES = ("slide_x", "slide_y")
 
@@ -63,3 +64,6 @@ class PointMassVehicle(Vehicle):
         from c3bf_mj.plants.drives import ForceDrive
 
         return ForceDrive(m)
+
+
+register_vehicle(PointMassVehicle())

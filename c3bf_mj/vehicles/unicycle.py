@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.dynamics import Unicycle
-from c3bf_mj.vehicles.base import Vehicle
+from c3bf_mj.vehicles.base import Vehicle, yaw_of
 from c3bf_mj.vehicles.mjcf import numeric
+from c3bf_mj.vehicles.registry import register_vehicle
 
 
 class UnicycleVehicle(Vehicle):
@@ -37,8 +38,6 @@ class UnicycleVehicle(Vehicle):
         return np.zeros(2)
 
     def state_from_sensors(self, pos, quat, vel, gyro):
-        from c3bf_mj.vehicles.base import yaw_of
-
         return np.array([pos[0], pos[1], yaw_of(quat), vel[0], gyro[2]])
 
     def initial_yaw_rate(self, x0):
@@ -48,3 +47,6 @@ class UnicycleVehicle(Vehicle):
         from c3bf_mj.plants.drives import SkidSteerDrive, skid_factor_of
 
         return SkidSteerDrive(m, spec.speed_range, spec.yaw_rate_max, skid_factor_of(m))
+
+
+register_vehicle(UnicycleVehicle())
