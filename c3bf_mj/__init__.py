@@ -1,7 +1,8 @@
 """c3bf_mj: Collision Cone Control Barrier Functions on MuJoCo ground robots.
 
 The public Python API (docs/api.md), imported on first use so that ``import c3bf_mj`` stays light:
-``run_scenario``, ``load_scenario``, ``register_robot``, ``load_robot``, ``Barrier``, ``Rows``,
+``run_scenario``, ``load_scenario``, ``register_robot``, ``load_robot``, ``register_vehicle``,
+``Vehicle``, ``Barrier``, ``Rows``,
 ``ObstacleStates``, ``Status``, ``C3BFError``, ``ContractError``.
 """
 
@@ -14,6 +15,8 @@ _API = {
     "Scenario": "c3bf_mj.scenario",
     "register_robot": "c3bf_mj.robots",
     "load_robot": "c3bf_mj.robots",
+    "register_vehicle": "c3bf_mj.vehicles",
+    "Vehicle": "c3bf_mj.vehicles",
     "Barrier": "c3bf_mj.barriers",
     "Rows": "c3bf_mj.barriers",
     "ObstacleStates": "c3bf_mj.barriers",

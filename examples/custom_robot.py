@@ -3,9 +3,10 @@
 The sled follows the models/ conventions of a ``point_mass`` robot (docs/api.md, "Your own
 robot"): a body ``chassis`` on slide joints ``slide_x``, ``slide_y`` with motors ``force_x``,
 ``force_y``; a site ``reference_point``; the sensors ``chassis_pos``, ``chassis_quat``,
-``chassis_linvel``, ``chassis_gyro``; collision geoms on bit 2 (contype = conaffinity = 2) and
-the filter's limits as ``c3bf_*`` custom numerics. ``register_robot`` reads the footprint and the
-limits from the model, so the cone radius covers the sled's 0.3 m radius without being typed.
+``chassis_linvel``, ``chassis_gyro``; collision geoms on bit 2 (contype = conaffinity = 2); the
+filter's limits as ``c3bf_*`` custom numerics and the vehicle kind as the custom text
+``c3bf_vehicle``. ``register_robot`` reads the kind, the footprint and the limits from the model,
+so the cone radius covers the sled's 0.3 m radius without being typed.
 
     python examples/custom_robot.py [--duration 12] [--plant mujoco|kinematic] [--folder DIR]
 """
@@ -40,6 +41,7 @@ ROBOT_XML = """<mujoco model="sled">
     <gyro name="chassis_gyro" site="imu"/>
   </sensor>
   <custom>
+    <text name="c3bf_vehicle" data="point_mass"/>
     <numeric name="c3bf_input_max" data="1.2 1.2"/>     <!-- m/s^2 per axis: 8 kg x 1.2 + drag < 12 N -->
     <numeric name="c3bf_speed_range" data="-1.2 1.2"/>  <!-- m/s per axis -->
   </custom>
@@ -89,7 +91,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         folder = write_robot(args.folder or Path(tmp) / "sled")
-        spec = c3bf_mj.register_robot("sled", folder, kind="point_mass")
+        spec = c3bf_mj.register_robot("sled", folder)  # a point_mass: robot.xml declares its vehicle kind
         print(f"sled: radius {spec.robot_radius:.2f} m, input bounds {spec.u_max.tolist()} m/s^2")
         result = c3bf_mj.run_scenario({**SCENE, "duration": args.duration, "plant": args.plant})
     s = result.summary
