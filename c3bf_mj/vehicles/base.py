@@ -22,6 +22,13 @@ if TYPE_CHECKING:  # imported for annotations only: robots.py imports this packa
 WHEELS = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
 
 
+def frozen_array(a) -> np.ndarray:
+    """A read-only float array (class attributes are shared by every robot of a kind)."""
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
 class Vehicle(ABC):
     """One robot kind: its control model, states, MuJoCo layout and drive, and what it supports.
 
@@ -31,8 +38,10 @@ class Vehicle(ABC):
     - ``references``: the ``reference.type`` values it can follow;
     - ``lane_keeping_gains``: the gains of ``lane_keeping`` its steering law uses;
     - ``apex_offset_settable``: ``filter.l`` moves its cone apex along the body axis;
-    - ``has_yaw_rate``: ``initial.omega`` is a state;
-    - ``slip_input``: its steering input is the slip angle (the slip HOCBF of Table I's probes).
+    - ``has_yaw_rate``: ``initial.omega`` is a state.
+
+    Rules of the dynamics themselves are capabilities of the control model, not of the vehicle
+    (``ControlModel.slip_input``, ``yaw_rate_index``, ``origin_point``, ``velocity_p``).
     """
 
     kind: str
@@ -40,7 +49,6 @@ class Vehicle(ABC):
     lane_keeping_gains: tuple[str, ...] = ()
     apex_offset_settable: bool = False
     has_yaw_rate: bool = False
-    slip_input: bool = False
 
     # -- from the MJCF (load_robot) ----------------------------------------------------
     def read_limits(self, model, data, to_body, reference: np.ndarray, input_max: np.ndarray,
@@ -82,7 +90,7 @@ class Vehicle(ABC):
 
     # -- the qpos layout (drawing the bodies, the kinematic plant's qpos) ----------------
     #: the root's qpos at the identity pose (a freejoint: position, quaternion w x y z)
-    identity_root = np.array([0, 0, 0, 1.0, 0, 0, 0])
+    identity_root = frozen_array([0, 0, 0, 1.0, 0, 0, 0])
 
     def root_qpos_columns(self, spec: RobotSpec) -> np.ndarray:
         """qpos indices of the chassis' root: the freejoint's 7 (x, y, z, qw, qx, qy, qz)."""

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.dynamics import PointMass
-from c3bf_mj.vehicles.base import Vehicle, joint_qposadr
+from c3bf_mj.vehicles.base import Vehicle, frozen_array, joint_qposadr
 from c3bf_mj.vehicles.registry import register_vehicle
 
 SLIDES = ("slide_x", "slide_y")
@@ -14,7 +14,7 @@ SLIDES = ("slide_x", "slide_y")
 
 class PointMassVehicle(Vehicle):
     kind = "point_mass"
-    identity_root = np.zeros(2)
+    identity_root = frozen_array(np.zeros(2))
 
     def root_qposadr(self, model, chassis, robot):
         """The two slide joints' (along world x, y)."""
