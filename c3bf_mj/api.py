@@ -162,6 +162,9 @@ class CheckedBarrier(Barrier):
             arrays.append(a)
         return tuple(arrays)
 
+    def cone_radius(self, obstacles: ObstacleStates):
+        return self.inner.cone_radius(obstacles)
+
     def rows_from(self, model, x, obstacles, h, dh_dx, dh_dt, inside) -> Rows:
         rows = self.inner.rows_from(model, x, obstacles, h, dh_dx, dh_dt, inside)
         what = f"{self.label}.rows_from"

@@ -1,7 +1,8 @@
 """The closed loop's record: numpy columns, one row per control tick.
 
 T = ticks + 1 instants (the state after the last tick is kept), k obstacles,
-n states, m inputs. Control columns have ``ticks`` rows.
+n states, m inputs. Control columns have ``ticks`` rows: the safety layer's
+:class:`~c3bf_mj.safety_layer.TickRecord` of each tick, column-wise (``store``).
 """
 
 from __future__ import annotations
@@ -35,6 +36,12 @@ class Trace:
     obstacle_c_hat: np.ndarray  # (ticks, k, 2) the obstacle centres the filter saw (= truth without a tracker)
     obstacle_cd_hat: np.ndarray  # (ticks, k, 2) m/s, their velocities
     obstacle_sigma: np.ndarray  # (ticks, k) m, the tracker's position standard deviation (0: exact)
+    h_true: np.ndarray  # (ticks, k) h at the true state against the true obstacles (TickRecord.h_true)
+    row_offset: np.ndarray  # (ticks, k) b of each obstacle's QP row lg u + b >= 0; NaN: no row
+    row_active: np.ndarray  # (ticks, k) bool, that row was active (binding or relaxed) at u*
+    apex: np.ndarray  # (ticks, 2) m, the cones' apex: the reference point of x_hat
+    cone_r: np.ndarray  # (ticks, k) m, each cone's radius as the filter used it; NaN: no cone
+    v_rel: np.ndarray  # (ticks, k, 2) m/s, c_hat' - v_ref(x_hat)
 
     @classmethod
     def allocate(cls, ticks: int, n: int, m: int, k: int, nq: int) -> "Trace":
@@ -61,7 +68,26 @@ class Trace:
             obstacle_c_hat=np.zeros((ticks, k, 2)),
             obstacle_cd_hat=np.zeros((ticks, k, 2)),
             obstacle_sigma=np.zeros((ticks, k)),
+            h_true=np.zeros((ticks, k)),
+            row_offset=np.full((ticks, k), np.nan),
+            row_active=np.zeros((ticks, k), dtype=bool),
+            apex=np.zeros((ticks, 2)),
+            cone_r=np.full((ticks, k), np.nan),
+            v_rel=np.zeros((ticks, k, 2)),
         )
+
+    def store(self, i: int, rec) -> None:
+        """Tick i's columns from its :class:`~c3bf_mj.safety_layer.TickRecord` (t and x are the
+        instant's, written when the plant is measured)."""
+        self.x_hat[i], self.u_ref[i], self.u[i] = rec.x_hat, rec.u_ref, rec.u
+        self.active[i], self.status[i], self.slack[i], self.filter_us[i] = rec.active, rec.status, rec.slack, rec.filter_us
+        self.sensed[i], self.apex[i] = rec.sensed, rec.apex
+        if self.h.shape[1]:
+            self.h[i], self.h_true[i], self.lg_norm[i], self.inside[i] = rec.h, rec.h_true, rec.lg_norm, rec.inside
+            self.row_offset[i], self.row_active[i], self.cone_r[i], self.v_rel[i] = (rec.row_offset, rec.row_active,
+                                                                                   rec.cone_r, rec.v_rel)
+            self.obstacle_c_hat[i], self.obstacle_cd_hat[i] = rec.obstacle_c_hat, rec.obstacle_cd_hat
+            self.obstacle_sigma[i] = rec.obstacle_sigma
 
     def first_contact(self) -> tuple[int, int] | None:
         """(instant, obstacle index) of the first instant whose physics steps saw contact (the

@@ -163,6 +163,11 @@ class Barrier(ABC):
         g, lv = self.gamma, self.level
         return [(h, lf, lg, g, inside, lv) for h, lf, lg, inside in terms]
 
+    def cone_radius(self, obstacles: ObstacleStates) -> np.ndarray | None:
+        """The radius (k,) m of each obstacle's collision cone as this barrier uses it (what the
+        drawings show); None for a barrier without a cone."""
+        return None
+
     def value_and_gradient(
         self, model: ControlModel, x: np.ndarray, t: float, obstacles: ObstacleStates
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

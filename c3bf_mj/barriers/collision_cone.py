@@ -88,6 +88,9 @@ class CollisionCone(Barrier):
         """Cone radius r (k,) m: obstacle bounding circle + robot radius + margin."""
         return self.radius_of(obstacles.radius)
 
+    def cone_radius(self, obstacles: ObstacleStates) -> np.ndarray:
+        return self.radius(obstacles)
+
     def radius_of(self, bounding_radius):
         """Cone radius (m) for an obstacle of this bounding radius (m)."""
         return bounding_radius + self.robot_radius + self.margin

@@ -1,0 +1,282 @@
+"""The safety layer of one run: sensing, barrier rows, the CBF-QP (and the evasion), one tick at a time.
+
+``SafetyLayer(scn, spec, model, field)`` is built once per run; ``tick(t, x, x_hat, u_ref)``
+returns a :class:`TickRecord`, everything the layer saw and decided at that tick. The trace
+stores the records (``Trace.store``) and the summary, the recording, the figures and Table I
+read them from there. Filter ``none`` is a pass-through (u* = clip(u_ref)) that still records
+what the C3BF would have seen.
+
+Two paths give the same numbers: a float path (the barriers' ``scalar_terms``) while
+clip(u_ref) satisfies every row by more than 1e-9, and the array path (``value_and_gradient``
+/ ``rows_from`` + ``SafetyFilter.solve``) otherwise, so the QP always sees the array rows.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from c3bf_mj.barriers import Barrier, BrakingBackup, CollisionCone, InputCoupling, ObstacleStates, Rows, SpeedLimits
+from c3bf_mj.barriers.collision_cone import robot_cone_radius
+from c3bf_mj.dynamics import ControlModel
+from c3bf_mj.evasion import Evasion
+from c3bf_mj.obstacles import ObstacleField
+from c3bf_mj.perception import ObstaclePerceiver
+from c3bf_mj.robots import RobotSpec
+from c3bf_mj.safety_filter import FilterResult, SafetyFilter
+from c3bf_mj.scenario import Scenario
+from c3bf_mj.status import Status
+
+BINDING = 1e-9  # a row with residual lg u* + b at or below this is active (binding or relaxed) at u*
+
+
+@dataclass(frozen=True)
+class TickRecord:
+    """One control tick of the safety layer; k obstacles, n states, m inputs. Arrays are read-only
+    or fresh (nothing the layer changes later)."""
+
+    t: float  # s
+    x: np.ndarray  # (n,) true state
+    x_hat: np.ndarray  # (n,) the estimate the layer filtered on
+    u_ref: np.ndarray  # (m,) reference input
+    u: np.ndarray  # (m,) u*, the filtered input sent to the actuators
+    active: bool  # the QP changed clip(u_ref)
+    status: Status
+    slack: float  # largest row relaxation (0 unless infeasible)
+    h: np.ndarray  # (k,) the obstacle barrier at x_hat against the measured obstacles (sensed or not)
+    h_true: np.ndarray  # (k,) the same at the true state x against the true obstacles, on ticks with an
+    #                     obstacle sensed when the estimate can differ from x (else = h)
+    lg_norm: np.ndarray  # (k,) |Lg h|: 0 where the input cannot change h'
+    sensed: np.ndarray  # (k,) bool, within the sensing radius (and known to the tracker)
+    inside: np.ndarray  # (k,) bool, sensed and inside the cone's circle
+    row_offset: np.ndarray  # (k,) b of each obstacle's QP row lg u + b >= 0; NaN: no row (not sensed, filter none)
+    row_active: np.ndarray  # (k,) bool, the obstacle's row is active at u* (residual <= BINDING)
+    apex: np.ndarray  # (2,) m, the cones' apex: the reference point of x_hat
+    cone_r: np.ndarray  # (k,) m, each cone's radius as the filter used it; NaN for barriers without a cone
+    v_rel: np.ndarray  # (k, 2) m/s, measured obstacle velocity minus the reference velocity of x_hat
+    obstacle_c_hat: np.ndarray  # (k, 2) m, the measurement: centres the filter saw (= truth without a tracker)
+    obstacle_cd_hat: np.ndarray  # (k, 2) m/s, their velocities
+    obstacle_sigma: np.ndarray  # (k,) m, the tracker's position standard deviation (0: exact)
+    filter_us: float  # µs, sensing + rows + QP wall time
+
+
+def obstacle_barrier(scn: Scenario, spec: RobotSpec) -> Barrier:
+    """The barrier that turns obstacles into rows for ``filter.type`` (C3BF values for ``none``)."""
+    f = scn.filter
+    if f.type in ("c3bf", "none"):
+        inside = "brake" if f.type == "c3bf" and f.backup == "braking" else "hold"
+        return CollisionCone(robot_cone_radius(spec, f.cone_radius), f.margin, f.gamma, inside=inside)
+    from c3bf_mj.barriers import baselines
+
+    return baselines.make(f, spec)
+
+
+def backup_barrier(scn: Scenario, spec: RobotSpec, model: ControlModel) -> BrakingBackup | None:
+    """The braking backup of ``filter.backup: braking`` for the C3BF (None otherwise: the
+    baselines of Table I stay the paper's pure CBFs)."""
+    f = scn.filter
+    if f.type != "c3bf" or f.backup == "none":
+        return None
+    v = spec.footprint.vertices
+    return BrakingBackup((v.min(axis=0), v.max(axis=0)), spec.footprint.radius, model.braking_deceleration,
+                         f.margin, f.backup_gamma, reaction=1.0 / scn.control_hz)
+
+
+def inflate(obs: ObstacleStates, scn: Scenario, sigma: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray) -> ObstacleStates:
+    """``filter.margin_policy: uncertainty``: every obstacle's radius grown by k sigma (m) plus its
+    closing speed (m/s) times the total latency (obstacle + robot latency + actuation delay, s)."""
+    lat = scn.perception.robot.latency + scn.actuation.delay
+    if scn.perception.obstacles.type == "tracker":
+        lat += scn.perception.obstacles.latency
+    p = obs.c - p_ref
+    closing = np.maximum(-np.einsum("ij,ij->i", p, obs.cd - v_ref) / np.maximum(np.linalg.norm(p, axis=1), 1e-9), 0.0)
+    grown = obs.radius + scn.filter.margin_k * sigma + closing * lat
+    return ObstacleStates(obs.c, obs.cd, obs.cdd, grown, obs.axes, obs.yaw)
+
+
+@dataclass(frozen=True)
+class _Decision:
+    """What one path of ``tick`` computed: the filter's result and the per-obstacle rows."""
+
+    res: FilterResult
+    h: np.ndarray
+    lg_norm: np.ndarray
+    inside: np.ndarray
+    row_offset: np.ndarray
+    row_active: np.ndarray
+
+
+class SafetyLayer:
+    """Sensing + barrier rows + QP (+ evasion with the braking backup) of one run.
+
+    ``barrier`` replaces the obstacle barrier of ``filter.type``; ``estimated``: the robot's
+    estimate can differ from its true state (noise or latency), so ``h_true`` is evaluated.
+    """
+
+    def __init__(self, scn: Scenario, spec: RobotSpec, model: ControlModel, field: ObstacleField,
+                 barrier: Barrier | None = None, estimated: bool = False):
+        self.scn, self.model, self.field, self.estimated = scn, model, field, estimated
+        self.perceive = ObstaclePerceiver(field, scn.perception.obstacles, scn.seed)
+        self.robust = scn.filter.margin_policy == "uncertainty"
+        self.barrier = obstacle_barrier(scn, spec) if barrier is None else barrier
+        self.backup = backup_barrier(scn, spec, model)
+        self.dt = 1.0 / scn.control_hz
+        self.evade = Evasion(spec, model, field, scn.filter.margin, self.dt) if self.backup else None
+        # with the backup the speed limits (what the actuators can give) are relaxed last of all
+        self.speed_rows = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma, level=2 if self.backup else 0)
+        coupling = InputCoupling(model)  # the coupled-input diamond (no rows for a box)
+        self.filtered = scn.filter.type != "none"
+        self.k = k = len(field)
+        max_rows = k * (2 if self.backup else 1) + 2 * len(spec.speed_limits()) + coupling.count
+        self.qp = SafetyFilter(model.u_min, model.u_max, max_rows, scn.filter.infeasible, solver=scn.filter.solver)
+        self.radius = scn.filter.sensing_radius
+        # the barriers' float paths (same numbers as the array paths) when every barrier has one
+        self.scalar = model.m == 2 and all(b is None or type(b).scalar_terms is not Barrier.scalar_terms
+                                           for b in (self.barrier, self.backup))
+        self.fixed = coupling.rows(model, None, 0.0)  # state-independent: built once per run
+        self.fixed_tuples = _row_tuples(self.fixed)
+        self._cone_r = None  # the cone radii while they do not change (no margin policy)
+        self._no_row = _frozen(np.full(k, np.nan))
+        self._none = _frozen(np.zeros(k, dtype=bool))
+
+    def tick(self, t: float, x: np.ndarray, x_hat: np.ndarray, u_ref: np.ndarray) -> TickRecord:
+        """Sense the obstacles at t (s), build the rows at x_hat (n,), filter u_ref (m,)."""
+        model, perceive = self.model, self.perceive
+        t0 = time.perf_counter()
+        measured = obs = perceive(t)
+        if self.scalar:  # the same numbers in plain floats (numpy costs more than the arithmetic here)
+            kin = model.kinematics(x_hat)
+            (px, py), p_ref, v_ref = kin.p, kin.p, kin.v
+            sensed = np.array([math.sqrt((cx - px) * (cx - px) + (cy - py) * (cy - py)) <= self.radius
+                               for cx, cy in obs.scalar[0]], dtype=bool)
+        else:
+            p_ref, _ = model.reference_point(x_hat)
+            v_ref = None
+            sensed = np.linalg.norm(obs.c - p_ref, axis=1) <= self.radius
+        if perceive.tracking:
+            sensed &= perceive.known
+        sigma = perceive.sigma.copy() if perceive.tracking else perceive.sigma
+        if self.robust:
+            p_ref, _ = model.reference_point(x_hat)
+            v_ref = model.reference_velocity(x_hat)[0]
+            obs = inflate(obs, self.scn, sigma, p_ref, v_ref)
+        if v_ref is None:
+            v_ref = model.reference_velocity(x_hat)[0]
+        if self.scalar:
+            d = self._scalar(model, kin, obs, sensed, x_hat, u_ref, t)
+        else:
+            d = self._array(model, obs, sensed, x_hat, u_ref, t)
+        filter_us = (time.perf_counter() - t0) * 1e6
+        h_true = d.h
+        if self.estimated and self.k and sensed.any():  # the barrier on the truth, for the summary
+            truth = measured if not perceive.tracking else self.field.states(t)
+            h_true = self.barrier.value_and_gradient(model, x, t, truth)[0]
+        res = d.res
+        return TickRecord(
+            t=t, x=x, x_hat=x_hat, u_ref=u_ref, u=res.u, active=res.active, status=res.status, slack=res.slack,
+            h=d.h, h_true=h_true, lg_norm=d.lg_norm, sensed=sensed, inside=d.inside, row_offset=d.row_offset,
+            row_active=d.row_active, apex=np.array(p_ref, dtype=float), cone_r=self._radii(obs),
+            v_rel=obs.cd - np.asarray(v_ref), obstacle_c_hat=obs.c, obstacle_cd_hat=obs.cd, obstacle_sigma=sigma,
+            filter_us=filter_us)
+
+    def _radii(self, obs: ObstacleStates) -> np.ndarray:
+        """Each cone's radius (k,) m (NaN without a cone); constant without a margin policy."""
+        if self._cone_r is not None:
+            return self._cone_r
+        r = self.barrier.cone_radius(obs) if self.k else None
+        r = self._no_row if r is None else _frozen(np.asarray(r, dtype=float))
+        if not self.robust:
+            self._cone_r = r
+        return r
+
+    def _scalar(self, model, kin, obs, sensed, x_hat, u_ref, t) -> _Decision:
+        """The tick through the barriers' scalar paths when clip(u_ref) clearly satisfies every row;
+        otherwise (the QP binds, 5-10 % of ticks) through ``_array``, so the QP sees exactly the
+        rows of the array path (the MuJoCo loop turns 1e-18 in u into 1e-9 in h within seconds)."""
+        k, barrier = obs.count, self.barrier
+        h = lg_norm = self._no_row
+        inside = self._none
+        if k:
+            terms = barrier.scalar_terms(model, kin, obs)
+            h = np.array([term[0] for term in terms])
+            inside = np.array([term[3] for term in terms], dtype=bool) & sensed
+            lg_norm = np.array([math.hypot(*term[2]) for term in terms])
+        if not self.filtered:
+            return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
+                             self._no_row, self._none)
+        rows = self.speed_rows.scalar_rows(model, kin) + self.fixed_tuples
+        start = len(rows)
+        index = np.flatnonzero(sensed).tolist() if k else []
+        if index:
+            rows += barrier.scalar_rows(model, kin, obs, [terms[j] for j in index], index)
+            if self.backup is not None:
+                rows += self.backup.scalar_rows(model, kin, obs, self.backup.scalar_terms(model, kin, obs, index), index)
+        qp = self.qp
+        offsets = [r[1] + r[3] * r[0] for r in rows]
+        if len(rows) <= qp.max_rows and qp.holds_at_clip(u_ref, [r[2] for r in rows], offsets):
+            if self.evade is not None:
+                self.evade.reset()
+            row_offset = self._no_row
+            if index:
+                row_offset = np.full(k, np.nan)
+                row_offset[index] = offsets[start:start + len(index)]
+            return _Decision(FilterResult(qp.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
+                             row_offset, self._none)
+        return self._array(model, obs, sensed, x_hat, u_ref, t)
+
+    def _array(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
+        """Barrier rows through ``value_and_gradient`` / ``rows_from`` (any barrier), then the QP."""
+        k, barrier = obs.count, self.barrier
+        h = lg_norm = self._no_row
+        inside = self._none
+        if k:
+            h, dh_dx, dh_dt, inside_all = barrier.value_and_gradient(model, x_hat, t, obs)
+            inside = inside_all & sensed
+            lg_norm = np.linalg.norm(dh_dx @ model.g(x_hat), axis=1)
+        if not self.filtered:
+            return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
+                             self._no_row, self._none)
+        parts = [self.speed_rows.rows(model, x_hat, t), self.fixed]
+        start = parts[0].count + self.fixed.count
+        near = None
+        if k and sensed.any():
+            near = obs.subset(sensed)
+            parts.append(barrier.rows_from(model, x_hat, near, h[sensed], dh_dx[sensed], dh_dt[sensed],
+                                           inside_all[sensed]))
+            if self.backup is not None:
+                parts.append(self.backup.rows(model, x_hat, t, near))
+        stacked = Rows.stack(parts, model.m)
+        res = self.qp.solve(u_ref, stacked, model.brake_input(x_hat, self.dt))
+        if self.evade is not None and res.active and _backup_broken(stacked, res.u):
+            move = self.evade(x_hat, t, near, sensed)
+            if move is not None:
+                res = replace(res, u=move[0], status=Status.EVASION)
+        elif self.evade is not None:
+            self.evade.reset()
+        row_offset, row_active = self._no_row, self._none
+        if near is not None:
+            stop = start + near.count
+            row_offset, row_active = np.full(k, np.nan), np.zeros(k, dtype=bool)
+            row_offset[sensed] = stacked.offset[start:stop]
+            row_active[sensed] = stacked.slack_at(res.u)[start:stop] <= BINDING
+        return _Decision(res, h, lg_norm, inside, row_offset, row_active)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def _row_tuples(rows: Rows) -> list[tuple]:
+    """Rows as the tuples of ``Rows.from_scalar``."""
+    return list(zip(rows.h.tolist(), rows.lf.tolist(), map(tuple, rows.lg.tolist()), rows.gamma.tolist(),
+                    rows.inside.tolist(), rows.level.tolist()))
+
+
+def _backup_broken(rows: Rows, u: np.ndarray) -> bool:
+    """Whether u violates a braking-backup row (level 1)."""
+    b = rows.level == 1
+    return bool(b.any() and np.min(rows.slack_at(u)[b]) < -1e-9)
