@@ -54,6 +54,8 @@ class TickRecord:
     inside: np.ndarray  # (k,) bool, sensed and inside the cone's circle
     row_offset: np.ndarray  # (k,) b of each obstacle's QP row lg u + b >= 0; NaN: no row (not sensed, filter none)
     row_active: np.ndarray  # (k,) bool, the obstacle's row is active at u* (residual <= BINDING)
+    limits_hold: bool  # on an active tick: the rows of the state alone (speed limits, input coupling) hold
+    #                    at clip(u_ref), so the change of u is the obstacle rows' doing (True otherwise)
     apex: np.ndarray  # (2,) m, the cones' apex: the reference point of x_hat
     cone_r: np.ndarray  # (k,) m, each cone's radius as the filter used it; NaN for barriers without a cone
     v_rel: np.ndarray  # (k, 2) m/s, measured obstacle velocity minus the reference velocity of x_hat
@@ -107,6 +109,7 @@ class _Decision:
     inside: np.ndarray
     row_offset: np.ndarray
     row_active: np.ndarray
+    limits_hold: bool = True
 
 
 class SafetyLayer:
@@ -178,7 +181,7 @@ class SafetyLayer:
         return TickRecord(
             t=t, x=x, x_hat=x_hat, u_ref=u_ref, u=res.u, active=res.active, status=res.status, slack=res.slack,
             h=d.h, h_true=h_true, lg_norm=d.lg_norm, sensed=sensed, inside=d.inside, row_offset=d.row_offset,
-            row_active=d.row_active, apex=np.array(p_ref, dtype=float), cone_r=self._radii(obs),
+            row_active=d.row_active, limits_hold=d.limits_hold, apex=np.array(p_ref, dtype=float), cone_r=self._radii(obs),
             v_rel=obs.cd - np.asarray(v_ref), obstacle_c_hat=obs.c, obstacle_cd_hat=obs.cd, obstacle_sigma=sigma,
             filter_us=filter_us)
 
@@ -250,6 +253,11 @@ class SafetyLayer:
                 parts.append(self.backup.rows(model, x_hat, t, near))
         stacked = Rows.stack(parts, model.m)
         res = self.qp.solve(u_ref, stacked, model.brake_input(x_hat, self.dt))
+        limits_hold = True
+        if res.active:
+            u0 = self.qp.clip(u_ref)
+            limits_hold = bool(np.all(parts[0].slack_at(u0) >= 0.0)
+                               and np.all(u0 @ self.fixed.lg.T + self.fixed.offset >= -BINDING))
         if self.evade is not None and res.active and _backup_broken(stacked, res.u):
             move = self.evade(x_hat, t, near, sensed)
             if move is not None:
@@ -262,7 +270,7 @@ class SafetyLayer:
             row_offset, row_active = np.full(k, np.nan), np.zeros(k, dtype=bool)
             row_offset[sensed] = stacked.offset[start:stop]
             row_active[sensed] = stacked.slack_at(res.u)[start:stop] <= BINDING
-        return _Decision(res, h, lg_norm, inside, row_offset, row_active)
+        return _Decision(res, h, lg_norm, inside, row_offset, row_active, limits_hold)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:

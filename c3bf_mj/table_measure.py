@@ -6,8 +6,8 @@ Per scene (:class:`SceneMetrics`), pooled per cell (:class:`Cell`):
   with ``|Lg h| < 1e-9``: the filter cannot change h' there; ``lg0_sensed``: the same over all
   sensed ticks;
 - ``no_input``: sensed ticks with ``|Lg h| < 1e-9`` and the row violated
-  (``Lf h + dh/dt + gamma h < 0``): no input whatsoever satisfies the CBF condition, the
-  definition's failure; ``infeasible``: ticks where the QP had to relax its rows within the input
+  (its offset ``Lf h + dh/dt + gamma h < 0``, ``Trace.row_offset``): no input whatsoever
+  satisfies the CBF condition, the definition's failure; ``infeasible``: ticks where the QP had to relax its rows within the input
   bounds (status slack/brake/failed);
 - ``steer_ticks`` / ``accel_ticks``: ticks on which the filter changed that input
   (``|u - clip(u_ref)| > 1e-4`` on an active tick with an obstacle sensed);
@@ -86,9 +86,8 @@ def goal_crossing(t: np.ndarray, xy: np.ndarray, x_goal: float) -> tuple[float |
 
 def measure(result, scene: Scene, free) -> SceneMetrics:
     """Metrics of one run (``result``) against its unobstructed run (``free``)."""
-    from c3bf_mj.barriers import InputCoupling, SpeedLimits
     from c3bf_mj.robots import load_robot
-    from c3bf_mj.runner import obstacle_barrier
+    from c3bf_mj.status import Status
 
     scn, tr = result.scenario, result.trace
     spec = load_robot(scn.robot)
@@ -96,30 +95,17 @@ def measure(result, scene: Scene, free) -> SceneMetrics:
     n = tr.u.shape[0]
     sensed = tr.sensed[:n]
     any_sensed = sensed.any(axis=1)
-    lg0 = (sensed & (tr.lg_norm[:n] < LG_ZERO)).any(axis=1)
+    lg_zero = sensed & (tr.lg_norm[:n] < LG_ZERO)
+    lg0 = lg_zero.any(axis=1)
     active = tr.active[:n]
-    # rows that no input can satisfy: recompute lf + gamma h on the ticks where Lg h ~ 0
-    barrier = obstacle_barrier(scn, spec)
-    field_ = scn.obstacle_field()
-    no_input = 0
-    for i in np.flatnonzero(lg0):
-        h, dh_dx, dh_dt, _ = barrier.value_and_gradient(model, tr.x_hat[i], float(tr.t[i]), field_.states(float(tr.t[i])))
-        lf = dh_dx @ model.f(tr.x_hat[i]) + dh_dt
-        bad = sensed[i] & (tr.lg_norm[i] < LG_ZERO) & (lf + barrier.gamma * h < 0.0)
-        no_input += int(bad.any())
-    from c3bf_mj.status import Status
-
+    # rows that no input can satisfy: Lg h ~ 0 and the row's offset lf + gamma h < 0
+    no_input = int((lg_zero & (tr.row_offset[:n] < 0.0)).any(axis=1).sum())
     infeasible = np.isin(tr.status[:n], [Status.SLACK, Status.BRAKE, Status.FAILED])
     u0 = np.clip(tr.u_ref[:n], model.u_min, model.u_max)
     du = np.abs(tr.u[:n] - u0)
     # attribute a change to the obstacle rows only where the speed-limit rows and the coupled-input
     # diamond (the skid-steer UGV's; no rows for a box) alone held at clip(u_ref)
-    speed = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma)
-    speed_ok = np.array([np.all(speed.rows(model, tr.x_hat[i], float(tr.t[i])).slack_at(u0[i]) >= 0.0) for i in range(n)],
-                        dtype=bool)
-    diamond = InputCoupling(model).rows(model, None, 0.0)
-    inside = np.all(u0 @ diamond.lg.T + diamond.offset >= -1e-9, axis=1)
-    on = active & any_sensed & speed_ok & inside
+    on = active & any_sensed & tr.limits_hold[:n]
     t_goal, path_goal = goal_crossing(tr.t, tr.x[:, :2], scene.x_goal)
     t_free, path_free = goal_crossing(free.trace.t, free.trace.x[:, :2], scene.x_goal)
     lg_s = tr.lg_norm[:n][sensed]

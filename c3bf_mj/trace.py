@@ -39,6 +39,7 @@ class Trace:
     h_true: np.ndarray  # (ticks, k) h at the true state against the true obstacles (TickRecord.h_true)
     row_offset: np.ndarray  # (ticks, k) b of each obstacle's QP row lg u + b >= 0; NaN: no row
     row_active: np.ndarray  # (ticks, k) bool, that row was active (binding or relaxed) at u*
+    limits_hold: np.ndarray  # (ticks,) bool, active ticks: the speed-limit and coupling rows held at clip(u_ref)
     apex: np.ndarray  # (ticks, 2) m, the cones' apex: the reference point of x_hat
     cone_r: np.ndarray  # (ticks, k) m, each cone's radius as the filter used it; NaN: no cone
     v_rel: np.ndarray  # (ticks, k, 2) m/s, c_hat' - v_ref(x_hat)
@@ -71,6 +72,7 @@ class Trace:
             h_true=np.zeros((ticks, k)),
             row_offset=np.full((ticks, k), np.nan),
             row_active=np.zeros((ticks, k), dtype=bool),
+            limits_hold=np.ones(ticks, dtype=bool),
             apex=np.zeros((ticks, 2)),
             cone_r=np.full((ticks, k), np.nan),
             v_rel=np.zeros((ticks, k, 2)),
@@ -81,7 +83,7 @@ class Trace:
         instant's, written when the plant is measured)."""
         self.x_hat[i], self.u_ref[i], self.u[i] = rec.x_hat, rec.u_ref, rec.u
         self.active[i], self.status[i], self.slack[i], self.filter_us[i] = rec.active, rec.status, rec.slack, rec.filter_us
-        self.sensed[i], self.apex[i] = rec.sensed, rec.apex
+        self.sensed[i], self.apex[i], self.limits_hold[i] = rec.sensed, rec.apex, rec.limits_hold
         if self.h.shape[1]:
             self.h[i], self.h_true[i], self.lg_norm[i], self.inside[i] = rec.h, rec.h_true, rec.lg_norm, rec.inside
             self.row_offset[i], self.row_active[i], self.cone_r[i], self.v_rel[i] = (rec.row_offset, rec.row_active,
