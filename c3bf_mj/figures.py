@@ -109,7 +109,6 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
     from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon
 
-    from c3bf_mj.cone_geometry import filter_cones
     from c3bf_mj.geometry import transform
     from c3bf_mj.obstacles import outline_polygon
     from c3bf_mj.recording.series import known_ticks
@@ -131,10 +130,9 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
             est = tr.obstacle_c_hat[known[:, i], i]
             ax.plot(est[:, 0], est[:, 1], "--", color=ESTIMATE, lw=1,
                     label="obstacle estimate (tracker)" if i == 0 else None)
-    # the cones the filter used (None: its barrier has no cone): about the estimated centres,
-    # with the radii of its margin policy
+    # the cones the filter used (the trace's cone_r, NaN for a barrier without a cone): about the
+    # estimated centres, with the radii of its margin policy
     c_hat = tr.obstacle_c_hat
-    cones = filter_cones(scn, spec, run.model, run.field, tr.x_hat, c_hat, tr.obstacle_cd_hat, tr.obstacle_sigma)
     body = spec.footprint.polygon(48)
     shapes = [outline_polygon(o.shape, circle_n=64) for o in run.field.obstacles]
     snaps = snapshot_instants(run)
@@ -150,8 +148,8 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
             ax.add_patch(Polygon(transform(shape, *c, yaw), closed=True, fc=(0.85, 0.2, 0.2, 0.25), ec=col, lw=1.2))
             k = min(s, ticks - 1)
             sensed = ticks > 0 and bool(tr.sensed[k, i])
-            if sensed and cones is not None:
-                _cone(ax, apex[s], c_hat[k, i], cones.r[k, i], col)
+            if sensed and np.isfinite(tr.cone_r[k, i]):  # the cone of tick k, at the apex the filter used
+                _cone(ax, tr.apex[k], c_hat[k, i], tr.cone_r[k, i], col)
             if run.tracking and ticks > 0 and known[k, i]:
                 ax.add_patch(CirclePatch(c_hat[k, i], 2.0 * tr.obstacle_sigma[k, i], fill=False, ls="-", ec=ESTIMATE,
                                          lw=1.0, label=None if two_sigma else "2σ circle (largest axis) of the estimate"))
@@ -174,7 +172,7 @@ def _cone(ax, apex: np.ndarray, c: np.ndarray, r: float, col) -> None:
     from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon
 
-    from c3bf_mj.cone_geometry import tangent_edges
+    from c3bf_mj.recording.draw import tangent_edges
 
     ax.add_patch(CirclePatch(c, r, fill=False, ls="--", ec=col, lw=0.8))
     edges, outside = tangent_edges(apex[None], c[None], np.array([r]))

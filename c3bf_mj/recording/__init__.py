@@ -55,9 +55,9 @@ Entity paths (``<obs>`` is an obstacle's name, ``<body>`` / ``<geom>`` MuJoCo na
 ==============================================  ========  ==========================================
 
 "instant" rows are the trace's T = ticks + 1 instants, "tick" rows its control ticks.
-The cones are drawn from what the filter saw (``obstacle_c_hat``, ``obstacle_cd_hat`` and,
-with ``filter.margin_policy: uncertainty``, the grown radius, :mod:`c3bf_mj.cone_geometry`):
-with ``ground_truth`` perception that is the truth. Filters without a cone (``ellipse``,
+The cones are drawn from what the filter saw, as the safety layer recorded it (the trace's
+``apex``, ``obstacle_c_hat``, ``cone_r`` — grown with ``filter.margin_policy: uncertainty`` —
+and ``v_rel``): with ``ground_truth`` perception that is the truth. Filters without a cone (``ellipse``,
 ``hocbf``) have no ``top/cones`` entities. The ``top/estimates`` and ``plots/estimate_error``,
 ``plots/sigma`` entities exist only with ``perception.obstacles.type: tracker``, and have
 rows only on ticks where the obstacle is known: sensed now or at an earlier tick (before

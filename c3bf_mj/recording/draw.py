@@ -68,6 +68,19 @@ def rings(centres: np.ndarray, radii: np.ndarray):
     return rr.LineStrips2D.columns(strips=strips_from(ring.reshape(-1, 2), np.full(len(centres), ring.shape[1])))
 
 
+def tangent_edges(apex: np.ndarray, c: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cone's edges [T1', apex, T2'] (N, 3, 2), a little past the tangent points, for
+    apexes (N, 2), centres (N, 2) and radii (N,); and whether the apex is outside the circle (N,)."""
+    p = c - apex
+    dist = np.linalg.norm(p, axis=1)
+    axis = np.arctan2(p[:, 1], p[:, 0])
+    phi = np.arcsin(np.clip(r / np.maximum(dist, 1e-12), 0.0, 1.0))
+    reach = np.sqrt(np.maximum(dist**2 - r**2, 0.0)) + r
+    e1 = np.stack([np.cos(axis + phi), np.sin(axis + phi)], axis=1)
+    e2 = np.stack([np.cos(axis - phi), np.sin(axis - phi)], axis=1)
+    return np.stack([apex + reach[:, None] * e1, apex, apex + reach[:, None] * e2], axis=1), dist > r
+
+
 def cone_strips(edges: np.ndarray, outside: np.ndarray, c: np.ndarray, r: np.ndarray, sensed: np.ndarray,
                 h: np.ndarray):
     """LineStrips2D columns of one obstacle's cones over N ticks: per sensed tick the edges

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from c3bf_mj.cone_geometry import c3bf_radii, cone_barrier, filter_cones
+from c3bf_mj.barriers import Barrier
 from c3bf_mj.obstacles import Circle, outline_polygon
 from c3bf_mj.recording.bodies import RobotBodies
 from c3bf_mj.recording.draw import (
@@ -38,15 +38,10 @@ class Scene:
         self.obs_names = [part(o.name) for o in self.field.obstacles]
         self.input_names = list(self.model.input_names)
         self.tracking = scn.perception.obstacles.type == "tracker"
-        self.has_cones = self.k > 0 and cone_barrier(scn, spec) is not None
+        self.has_cones = self.k > 0 and _has_cone(scn, spec)
         self.bodies = RobotBodies(spec)
         self.outlines = [outline_polygon(o.shape) for o in self.field.obstacles]
         self.table = series_table(self)
-
-    def cones(self, tr, lo: int, hi: int):
-        """The cones the filter used on ticks [lo, hi) (cone_geometry.Cones)."""
-        return filter_cones(self.scn, self.spec, self.model, self.field, tr.x_hat[lo:hi], tr.obstacle_c_hat[lo:hi],
-                            tr.obstacle_cd_hat[lo:hi], tr.obstacle_sigma[lo:hi])
 
     def obstacle_outline(self, i: int):
         import rerun as rr
@@ -134,7 +129,8 @@ class Scene:
             if self.k:
                 pts += self.field.states(t).c.tolist()
         pts = np.asarray(pts)
-        pad = 2.0 + (c3bf_radii(self.scn, self.spec, self.field).max() if self.k else 0.0)
+        # room for the largest C3BF cone circle (bounding radius + robot radius + margin)
+        pad = 2.0 + ((self.field.radius + self.scn.cone_robot_radius + self.scn.filter.margin).max() if self.k else 0.0)
         return pts.min(0) - pad, pts.max(0) + pad
 
     # -- rows ---------------------------------------------------------------------
@@ -173,3 +169,10 @@ class Scene:
                                                  media_type="text/markdown"), static=True)
         rec.log("meta/summary", rr.TextDocument("```json\n" + json.dumps(summary, indent=2) + "\n```",
                                                 media_type="text/markdown"), static=True)
+
+
+def _has_cone(scn, spec) -> bool:
+    """Whether the scenario's obstacle barrier has collision cones to draw (``Barrier.cone_radius``)."""
+    from c3bf_mj.safety_layer import obstacle_barrier
+
+    return type(obstacle_barrier(scn, spec)).cone_radius is not Barrier.cone_radius

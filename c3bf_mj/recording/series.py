@@ -17,7 +17,7 @@ import numpy as np
 
 from c3bf_mj.recording.draw import (
     ARROW_RGBA, ESTIMATE_RGBA, REFERENCE_RGB, SIGMA_RGBA, arrows_where, cone_strips, part, planar_pose, rings,
-    series_color,
+    series_color, tangent_edges,
 )
 from c3bf_mj.status import Status
 
@@ -56,15 +56,10 @@ class Batch:
         return self.scene.model.poses(self.x)
 
     @cached_property
-    def cones(self):
-        return self.scene.cones(self.tr, self.lo, self.hi)
-
-    @cached_property
     def cone_edges(self):
-        from c3bf_mj.cone_geometry import tangent_edges
-
-        cn = self.cones
-        return [tangent_edges(cn.apex, cn.c[:, i], cn.r[:, i]) for i in range(cn.r.shape[1])]
+        """Per obstacle: the cone's tangent edges and whether the apex is outside its circle."""
+        c, r = self.obstacle_c_hat, self.cone_r
+        return [tangent_edges(self.apex, c[:, i], r[:, i]) for i in range(r.shape[1])]
 
     @cached_property
     def known(self):
@@ -126,10 +121,10 @@ def series_table(scene) -> list[Series]:
     if scene.has_cones:
         for i, name in enumerate(obs):
             add(Series(f"top/cones/{name}", TICK, lambda bt, i=i: (None, cone_strips(
-                *bt.cone_edges[i], bt.cones.c[:, i], bt.cones.r[:, i], bt.sensed[:, i], bt.h[:, i])),
+                *bt.cone_edges[i], bt.obstacle_c_hat[:, i], bt.cone_r[:, i], bt.sensed[:, i], bt.h[:, i])),
                 rr.LineStrips2D.from_fields(draw_order=20.0)))
             add(Series(f"top/cones/{name}/minus_v_rel", TICK, lambda bt, i=i: (None, arrows_where(
-                bt.cones.apex, -(bt.cones.cd[:, i] - bt.cones.v_ref), bt.sensed[:, i], ARROW_RGBA)),
+                bt.apex, -bt.v_rel[:, i], bt.sensed[:, i], ARROW_RGBA)),
                 rr.Arrows2D.from_fields(draw_order=30.0)))
     if tracking:
         for i, name in enumerate(obs):
