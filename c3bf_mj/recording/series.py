@@ -62,6 +62,11 @@ class Batch:
         return [tangent_edges(self.apex, c[:, i], r[:, i]) for i in range(r.shape[1])]
 
     @cached_property
+    def coned(self):
+        """(rows, k) bool: sensed, with a cone (the layer recorded its radius)."""
+        return self.sensed & np.isfinite(self.cone_r)
+
+    @cached_property
     def known(self):
         return known_ticks(self.tr.sensed, self.lo, self.hi)
 
@@ -121,10 +126,10 @@ def series_table(scene) -> list[Series]:
     if scene.has_cones:
         for i, name in enumerate(obs):
             add(Series(f"top/cones/{name}", TICK, lambda bt, i=i: (None, cone_strips(
-                *bt.cone_edges[i], bt.obstacle_c_hat[:, i], bt.cone_r[:, i], bt.sensed[:, i], bt.h[:, i])),
+                *bt.cone_edges[i], bt.obstacle_c_hat[:, i], bt.cone_r[:, i], bt.coned[:, i], bt.h[:, i])),
                 rr.LineStrips2D.from_fields(draw_order=20.0)))
             add(Series(f"top/cones/{name}/minus_v_rel", TICK, lambda bt, i=i: (None, arrows_where(
-                bt.apex, -bt.v_rel[:, i], bt.sensed[:, i], ARROW_RGBA)),
+                bt.apex, -bt.v_rel[:, i], bt.coned[:, i], ARROW_RGBA)),
                 rr.Arrows2D.from_fields(draw_order=30.0)))
     if tracking:
         for i, name in enumerate(obs):
