@@ -82,6 +82,11 @@ class Estimator:
         self.noisy = bool(np.any(std > 0))
         self.delay = DelayLine(scn.delay_ticks(spec.latency), x0)
 
+    @property
+    def exact(self) -> bool:
+        """x_hat is x at every tick (no noise, no latency)."""
+        return not self.noisy and self.delay.ticks == 0
+
     def __call__(self, x: np.ndarray) -> np.ndarray:
         x = self.delay.push(x)
         return x + self.std * self.rng.standard_normal(x.size) if self.noisy else x.copy()
@@ -120,7 +125,7 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5, *,
     plant = make_plant(scn, spec, model, x0, field)  # one ObstacleField per run
     controller = make_controller(scn, model) if reference is None else reference
     estimate = Estimator(scn, model, x0)
-    layer = SafetyLayer(scn, spec, model, field, barrier, estimated=estimate.noisy or estimate.delay.ticks > 0)
+    layer = SafetyLayer(scn, spec, model, field, barrier, estimated=not estimate.exact)
     actuate = DelayLine(scn.delay_ticks(scn.actuation.delay), np.zeros(model.m))
 
     dt, ticks = 1.0 / scn.control_hz, scn.ticks

@@ -47,7 +47,7 @@ def _replay(scn, tr) -> list[TickRecord]:
     spec = scn.robot_spec()
     model = spec.control_model(heading=scn.initial.theta)
     est = Estimator(scn, model, initial_state(scn, spec))
-    layer = SafetyLayer(scn, spec, model, scn.obstacle_field(), estimated=est.noisy or est.delay.ticks > 0)
+    layer = SafetyLayer(scn, spec, model, scn.obstacle_field(), estimated=not est.exact)
     return [layer.tick(float(tr.t[i]), tr.x[i], tr.x_hat[i], tr.u_ref[i]) for i in range(tr.u.shape[0])]
 
 
