@@ -100,6 +100,19 @@ def inflate(obs: ObstacleStates, scn: Scenario, sigma: np.ndarray, p_ref: np.nda
 
 
 @dataclass(frozen=True)
+class _Sensed:
+    """What ``SafetyLayer._sense`` found at one tick."""
+
+    measured: ObstacleStates  # as perceived
+    obs: ObstacleStates  # as the barrier sees them (radii grown by the margin policy)
+    sensed: np.ndarray  # (k,) bool
+    sigma: np.ndarray  # (k,) m
+    kin: object  # model.kinematics(x_hat) on the float path, else None
+    p_ref: object  # (2,) m, the reference point of x_hat
+    v_ref: object  # (2,) m/s, its velocity
+
+
+@dataclass(frozen=True)
 class _Decision:
     """What one path of ``tick`` computed: the filter's result and the per-obstacle rows."""
 
@@ -147,9 +160,31 @@ class SafetyLayer:
 
     def tick(self, t: float, x: np.ndarray, x_hat: np.ndarray, u_ref: np.ndarray) -> TickRecord:
         """Sense the obstacles at t (s), build the rows at x_hat (n,), filter u_ref (m,)."""
-        model, perceive = self.model, self.perceive
         t0 = time.perf_counter()
+        s = self._sense(t, x_hat)
+        if self.scalar:
+            d = self._scalar(self.model, s.kin, s.obs, s.sensed, x_hat, u_ref, t)
+        else:
+            d = self._array(self.model, s.obs, s.sensed, x_hat, u_ref, t)
+        filter_us = (time.perf_counter() - t0) * 1e6
+        h_true = d.h
+        if self.estimated and self.k and s.sensed.any():  # the barrier on the truth, for the summary
+            truth = s.measured if not self.perceive.tracking else self.field.states(t)
+            h_true = self.barrier.value_and_gradient(self.model, x, t, truth)[0]
+        res, obs = d.res, s.obs
+        return TickRecord(
+            t=t, x=x, x_hat=x_hat, u_ref=u_ref, u=res.u, active=res.active, status=res.status, slack=res.slack,
+            h=d.h, h_true=h_true, lg_norm=d.lg_norm, sensed=s.sensed, inside=d.inside, row_offset=d.row_offset,
+            row_active=d.row_active, limits_hold=d.limits_hold, apex=np.array(s.p_ref, dtype=float),
+            cone_r=self._radii(obs), v_rel=obs.cd - np.asarray(s.v_ref), obstacle_c_hat=obs.c, obstacle_cd_hat=obs.cd,
+            obstacle_sigma=s.sigma, filter_us=filter_us)
+
+    def _sense(self, t: float, x_hat: np.ndarray) -> _Sensed:
+        """The obstacles as the filter sees them at t: measured, within the sensing radius of the
+        reference point of x_hat (and known to the tracker), grown by the margin policy."""
+        model, perceive = self.model, self.perceive
         measured = obs = perceive(t)
+        kin = None
         if self.scalar:  # the same numbers in plain floats (numpy costs more than the arithmetic here)
             kin = model.kinematics(x_hat)
             (px, py), p_ref, v_ref = kin.p, kin.p, kin.v
@@ -168,22 +203,7 @@ class SafetyLayer:
             obs = inflate(obs, self.scn, sigma, p_ref, v_ref)
         if v_ref is None:
             v_ref = model.reference_velocity(x_hat)[0]
-        if self.scalar:
-            d = self._scalar(model, kin, obs, sensed, x_hat, u_ref, t)
-        else:
-            d = self._array(model, obs, sensed, x_hat, u_ref, t)
-        filter_us = (time.perf_counter() - t0) * 1e6
-        h_true = d.h
-        if self.estimated and self.k and sensed.any():  # the barrier on the truth, for the summary
-            truth = measured if not perceive.tracking else self.field.states(t)
-            h_true = self.barrier.value_and_gradient(model, x, t, truth)[0]
-        res = d.res
-        return TickRecord(
-            t=t, x=x, x_hat=x_hat, u_ref=u_ref, u=res.u, active=res.active, status=res.status, slack=res.slack,
-            h=d.h, h_true=h_true, lg_norm=d.lg_norm, sensed=sensed, inside=d.inside, row_offset=d.row_offset,
-            row_active=d.row_active, limits_hold=d.limits_hold, apex=np.array(p_ref, dtype=float), cone_r=self._radii(obs),
-            v_rel=obs.cd - np.asarray(v_ref), obstacle_c_hat=obs.c, obstacle_cd_hat=obs.cd, obstacle_sigma=sigma,
-            filter_us=filter_us)
+        return _Sensed(measured, obs, sensed, sigma, kin, p_ref, v_ref)
 
     def _radii(self, obs: ObstacleStates) -> np.ndarray:
         """Each cone's radius (k,) m (NaN without a cone); constant without a margin policy."""
