@@ -37,18 +37,19 @@ def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: floa
             still_after: float) -> tuple[np.ndarray, np.ndarray]:
     """States (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start, until
     t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s)."""
-    x = np.array(x, dtype=float)
+    x = tuple(np.asarray(x, dtype=float).tolist())  # floats: ``step_scalar`` gives ``step``'s numbers, far cheaper
     xs, ts = [], []
     while t < t_end - 1e-9:
-        x = model.step(x, manoeuvre_input(model, name, x, dt), dt)
+        x = list(model.step_scalar(x, tuple(manoeuvre_input(model, name, np.array(x), dt).tolist()), dt))
         for idx, (lo, hi) in limits.items():
             x[idx] = min(max(x[idx], lo), hi)
+        x = tuple(x)
         t += dt
         xs.append(x)
         ts.append(t)
         if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
             break
-    return np.array(xs).reshape(-1, model.n), np.array(ts)
+    return np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
 
 
 def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, centres: np.ndarray,
