@@ -28,6 +28,7 @@ from c3bf_mj.robots import RobotSpec
 
 EXTRA_S = 1.0  # s of rollout after the time braking to rest takes
 MAX_GUARD_S = 4.0  # s: the guard's longest rollout (until the engaged obstacles have passed)
+RETRY_S = 0.1  # s: after no manoeuvre verified, the guard tries again this much later
 
 
 class Evasion:
@@ -44,6 +45,7 @@ class Evasion:
         self.last: str | None = None  # the manoeuvre applied last (tried first)
         self.hopeless = False  # nothing cleared: no more rollouts until the backup holds again
         self.plan: str | None = None  # the manoeuvre that verified the last input (guard)
+        self.retry_at = -np.inf  # s: the guard's next try after nothing verified
 
     def reset(self) -> None:
         """The backup holds again: the next evasion starts afresh."""
@@ -100,6 +102,8 @@ class Evasion:
         if np.all(gap[live] > closing[live] * (horizon + 2.0 * self.dt)):
             self.plan = None  # no moving obstacle can reach the robot within the horizon
             return None
+        if t < self.retry_at:  # nothing verified a moment ago: follow the plan (if any) until then
+            return None if self.plan is None else (manoeuvre_input(self.model, self.plan, x_hat, self.dt), self.plan)
         now = self._extrapolated(obs, sensed, t)
         clear = max(0.5 * self.margin, CLEAR)
         x1 = self._step(x_hat, u)
@@ -115,6 +119,7 @@ class Evasion:
             if stays_clear(self.spec, self.model, now, name, x_hat, t, t + horizon, self.dt, clear):
                 self.plan = name
                 return manoeuvre_input(self.model, name, x_hat, self.dt), name
+        self.retry_at = t + RETRY_S
         if self.plan is not None:  # verified from this state on the tick before, for a shorter horizon
             return manoeuvre_input(self.model, self.plan, x_hat, self.dt), self.plan
         return None

@@ -12,7 +12,10 @@ builds validated scenarios from a grid of parameters (no hand-picked scenes):
 - ``lead_stops``: a lead vehicle in the lane at half the robot's speed stops
   dead after 1 or 2 s, starting 1 or 2 m ahead;
 - ``dead_ahead``: a barrel on the centre line 0.3-2.5 m ahead at 0.5, 1.0 m/s
-  and top speed.
+  and top speed;
+- ``traffic``: seeded mixed traffic (``c3bf_mj.traffic``), 8 moving circles
+  (r 0.1-0.25 m, 0.2-0.6 m/s, crossing or oncoming) aimed at the robot's path
+  2-6 m ahead at 1 m/s, 4 draws: obstacles that keep moving, several at once.
 
 The robot starts at the origin heading +x with ``v_des`` = its speed, filter
 c3bf (``filter.backup`` as given), sensing radius 5 m, margin 0.05 m.
@@ -22,9 +25,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from c3bf_mj.barriers import CollisionCone
 from c3bf_mj.robots import load_robot
 from c3bf_mj.scenario import Scenario, parse_scenario
+from c3bf_mj.traffic import TRAFFIC_STREAM, TrafficSpec, generate
 
 BARREL = 0.3  # m, radius of the static obstacles
 MARGIN = 0.05  # m
@@ -53,6 +59,7 @@ def _top_speed(robot: str) -> float:
 
 
 def _scene(family, params, robot, plant, backup, v, obstacles, duration=8.0, v_des=None) -> FamilyScene:
+    """``obstacles``: obstacle mappings, or a callable (scene mapping) -> them."""
     tag = "_".join(f"{k}{v}".replace(".", "p").replace("-", "m") for k, v in params.items())
     data = {
         "name": f"{family}_{robot}_{tag}",
@@ -63,8 +70,9 @@ def _scene(family, params, robot, plant, backup, v, obstacles, duration=8.0, v_d
         "initial": {"x": 0.0, "y": 0.0, "theta": 0.0, "v": v},
         "reference": {"type": "velocity_p", "v_des": v if v_des is None else v_des},
         "filter": {"type": "c3bf", "backup": backup, "sensing_radius": 5.0, "margin": MARGIN},
-        "obstacles": obstacles,
+        "obstacles": [],
     }
+    data["obstacles"] = obstacles(data) if callable(obstacles) else obstacles
     return FamilyScene(family, params, parse_scenario(data, f"family {family} {params}"))
 
 
@@ -130,7 +138,18 @@ def dead_ahead(robot: str, plant: str, backup: str) -> list[FamilyScene]:
     ]
 
 
-FAMILIES = {f.__name__: f for f in (head_on_scan, inside_circle, crosser_stops, lead_stops, dead_ahead)}
+TRAFFIC = TrafficSpec(pattern="mixed", count=8, radius=[0.1, 0.25], speed=[0.2, 0.6], band=[2.0, 6.0], lateral=1.0,
+                      spread=1.5, heading_jitter=0.3, clear=1.0, clear_s=2.0, height=0.15)
+
+
+def traffic(robot: str, plant: str, backup: str) -> list[FamilyScene]:
+    v = min(1.0, _top_speed(robot))
+    draw = lambda i: lambda data: generate(TRAFFIC, data, np.random.default_rng([0, i, TRAFFIC_STREAM]))  # noqa: E731
+    return [_scene("traffic", {"count": TRAFFIC.count, "draw": i}, robot, plant, backup, v, draw(i), duration=12.0)
+            for i in range(4)]
+
+
+FAMILIES = {f.__name__: f for f in (head_on_scan, inside_circle, crosser_stops, lead_stops, dead_ahead, traffic)}
 
 
 def all_scenes(robot: str, plant: str, backup: str, families=tuple(FAMILIES)) -> list[FamilyScene]:

@@ -23,6 +23,7 @@ from c3bf_mj.robots import RobotSpec
 
 NAMES = ("brake", "brake_left", "brake_right", "swerve_left", "swerve_right")
 REST = 1e-3  # m/s (and rad/s): at rest
+CHUNK = 25  # steps rolled out between clearance checks (a manoeuvre that fails stops early)
 
 
 def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) -> np.ndarray:
@@ -34,9 +35,10 @@ def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) ->
 
 
 def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: float, t_end: float, dt: float,
-            still_after: float) -> tuple[np.ndarray, np.ndarray]:
-    """States (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start, until
-    t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s)."""
+            still_after: float, chunk: int = 0):
+    """Yields the states (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start,
+    until t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s):
+    in one piece, or ``chunk`` steps at a time if ``chunk`` > 0 (so a caller can stop early)."""
     x = tuple(np.asarray(x, dtype=float).tolist())  # floats: ``step_scalar`` gives ``step``'s numbers, far cheaper
     xs, ts = [], []
     while t < t_end - 1e-9:
@@ -49,7 +51,11 @@ def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: floa
         ts.append(t)
         if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
             break
-    return np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
+        if chunk and len(xs) == chunk:
+            yield np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
+            xs, ts = [], []
+    if xs or not chunk:
+        yield np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
 
 
 def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, centres: np.ndarray,
@@ -72,12 +78,14 @@ def stays_clear(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
     """Whether manoeuvre ``name`` from state x (n,) at t (s) keeps the clearance to every
     obstacle of ``field`` above ``clear`` (m) until t_end (s). ``exact(x, t)`` -> (k,), if
     given, decides the steps where the bounding circles do not clear."""
-    X, ts = rollout(model, spec.speed_limits(), name, x, t, t_end, dt, field.moving_until())
-    if X.shape[0] == 0 or len(field) == 0:
+    if len(field) == 0:
         return True
-    centres = np.stack([field.states(tk).c for tk in ts])
-    d = footprint_clearance(spec, model, X, centres, field.radius)
-    bad = np.flatnonzero(d.min(axis=1) <= clear)
-    if exact is None:
-        return bad.size == 0
-    return all(exact(X[i], ts[i]).min() > clear for i in bad)
+    for X, ts in rollout(model, spec.speed_limits(), name, x, t, t_end, dt, field.moving_until(), CHUNK):
+        centres = np.stack([field.states(tk).c for tk in ts])
+        d = footprint_clearance(spec, model, X, centres, field.radius)
+        bad = np.flatnonzero(d.min(axis=1) <= clear)
+        if exact is None and bad.size:
+            return False
+        if exact is not None and not all(exact(X[i], ts[i]).min() > clear for i in bad):
+            return False
+    return True
