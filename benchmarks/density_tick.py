@@ -39,7 +39,8 @@ class PaddedToAll(SafetyFilter):
         return self.max_rows
 
 
-def measure(scn, ticks: int, rng, qp_class=SafetyFilter) -> dict:
+def measure(scn, ticks: int, rng, qp_class=SafetyFilter, solver: str | None = None) -> dict:
+    """Rows + QP per tick (µs p50, p99), sensed counts and status shares; ``solver`` defaults to the scene's."""
     spec = load_robot(scn.robot)
     model = spec.control_model(heading=scn.initial.theta)
     field = scn.obstacle_field()
@@ -47,7 +48,7 @@ def measure(scn, ticks: int, rng, qp_class=SafetyFilter) -> dict:
     backup = backup_barrier(scn, spec, model)
     speed = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma, level=2 if backup else 0)
     max_rows = len(field) * (2 if backup else 1) + 2 * len(spec.speed_limits())
-    qp = qp_class(model.u_min, model.u_max, max_rows, scn.filter.infeasible)
+    qp = qp_class(model.u_min, model.u_max, max_rows, scn.filter.infeasible, solver=solver or scn.filter.solver)
     v_des = scn.reference.v_des
     u_ref = np.array([model.u_max[0], 0.0])
     times, sensed_n, status = [], [], []
@@ -76,7 +77,7 @@ def measure(scn, ticks: int, rng, qp_class=SafetyFilter) -> dict:
         if j >= 20:  # warm-up ticks (first solver set-ups) left out
             times.append(elapsed)
             sensed_n.append(int(sensed.sum()))
-            status.append(res.status)
+            status.append(res.status.label)
     times = np.array(times)
     return {"p50": float(np.percentile(times, 50)), "p99": float(np.percentile(times, 99)),
             "sensed_p50": float(np.median(sensed_n)), "sensed_max": int(max(sensed_n)),

@@ -19,7 +19,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -29,6 +28,8 @@ import piqp
 
 from c3bf_mj.barriers import Rows
 from c3bf_mj.errors import StateError
+from c3bf_mj.qp2 import _BOX0, _BOX1, INFEASIBLE, box_constraints, hard_optimum, hard_optimum_arrays, soft_optimum
+from c3bf_mj.qp_polish import polish
 from c3bf_mj.status import Status
 
 INFEASIBLE_POLICIES = ("slack", "brake")
@@ -87,7 +88,15 @@ class SafetyFilter:
             raise ValueError(f"solver 'exact2' needs 2 inputs, the model has {self.m}")
         self.solver = solver
         self._box = [(float(a), float(b)) for a, b in zip(self.u_min, self.u_max)]
-        self._eye = np.eye(self.m)
+        eye = np.eye(self.m)  # the box as constraints a u + b >= 0: lower bounds, then upper
+        self._box_cons = list(zip(map(tuple, np.vstack([eye, -eye]).tolist()), (-self.u_min).tolist() + self.u_max.tolist()))
+        self._box_triples = box_constraints(self._box) if self.m == 2 else []
+        if self.m == 2:  # the same floats as qp2 (+0.0 where -eye has -0.0)
+            self._box_cons = [((a, c), b) for a, c, b in self._box_triples]
+        self.exact = solver == "exact2"
+        # exact2's slack stages (and the hard QPs around them) only past SMALL rows: every shipped
+        # scene keeps PIQP's there (its goldens; a MuJoCo run grows PIQP's 1e-11 into 1e-1)
+        self.exact_slack = self.exact and self.max_rows > self.SMALL
         self._solvers: dict[tuple[bool, int], piqp.DenseSolver] = {}
         self._slack = infeasible == "slack"
         self._solver(False, self.padded_size(1))  # set up now (the soft one on first use)
@@ -156,11 +165,14 @@ class SafetyFilter:
             if holds is None:  # a row tight at clip(u_ref), or a non-finite input: decide with arrays
                 return self._solve(t0, u_ref, rows, u_brake)
             r0, r1 = float(u_ref[0]), float(u_ref[1])
-            if self.solver == "exact2":
-                u = _exact2(r0, r1, lg, b, self._box)
-                if u is not None:
+            known = False
+            if self.exact:
+                u = hard_optimum(r0, r1, lg, b, self._box)
+                if u is INFEASIBLE:
+                    known = self.exact_slack
+                elif u is not None:
                     return FilterResult(np.array(u), True, Status.SOLVED, 0.0, _us(t0))
-            return self._solve(t0, np.array([r0, r1]), rows, u_brake, self.clip(u_ref))
+            return self._solve_active(t0, np.array([r0, r1]), rows, u_brake, self.clip(u_ref), known)
         return self._solve(t0, u_ref, rows, u_brake)
 
     def holds_at_clip(self, u_ref, lg, b) -> bool | None:
@@ -199,10 +211,10 @@ class SafetyFilter:
             return FilterResult(u0, False, Status.INACTIVE, 0.0, _us(t0))
         return self._solve_active(t0, u_ref, rows, u_brake, u0)
 
-    def _solve_active(self, t0: float, u_ref: np.ndarray, rows: Rows, u_brake, u0: np.ndarray) -> FilterResult:
-        """The QP when clip(u_ref) = u0 violates a row (exact2 has not settled it: PIQP from here on,
-        the slack stages included)."""
-        u = self._solve_hard(u_ref, rows)
+    def _solve_active(self, t0: float, u_ref: np.ndarray, rows: Rows, u_brake, u0: np.ndarray,
+                      infeasible: bool = False) -> FilterResult:
+        """The QP when clip(u_ref) = u0 violates a row; ``infeasible``: the rows are known to conflict."""
+        u = None if infeasible else self._solve_hard(u_ref, rows)
         if u is not None:
             return FilterResult(u, True, Status.SOLVED, 0.0, _us(t0))
 
@@ -234,33 +246,69 @@ class SafetyFilter:
         shift = np.zeros(rows.count)
         held = np.zeros(rows.count, dtype=bool)
         levels = sorted(set(rows.level.tolist()), reverse=True)
+        point = self.clip(u_ref)  # meets the held rows (none yet) and the box
         for level in levels:
             cur = rows.level == level
             part = rows.select(held | cur)
             soft = cur[held | cur]
             shifted = Rows(part.h, part.lf + shift[held | cur], part.lg, part.gamma, part.inside, part.level)
-            if level != levels[-1] and self._solve_hard(u_ref, shifted) is not None:
-                held |= cur  # these rows hold together with the levels above: no relaxation
-                continue
-            size = self.padded_size(part.count)
-            soft_qp = self._solver(True, size)
-            G, h_l = self._padded(shifted, size, slack=True)
-            G[np.flatnonzero(~soft), self.m + np.flatnonzero(~soft)] = 0.0  # held rows get no slack
-            soft_qp.update(c=np.concatenate([-u_ref, np.zeros(size)]), G=G, h_l=h_l)
-            if soft_qp.solve() != piqp.PIQP_SOLVED:
+            if level != levels[-1]:
+                u = self._solve_hard(u_ref, shifted)
+                if u is not None:
+                    held |= cur  # these rows hold together with the levels above: no relaxation
+                    point = u
+                    continue
+            stage = self._soft_stage(u_ref, shifted, soft, point)
+            if stage is None:
                 return None
-            z = soft_qp.result.x
-            s = np.zeros(part.count)
-            s[soft] = np.maximum(z[self.m : self.m + part.count][soft], 0.0)
+            point, s = stage
             if level != levels[-1]:  # held hard in the next stage: leave room for PIQP's tolerance
                 s[soft & (s > 0.0)] += 1e-7
             shift[held | cur] += s
             held |= cur
-        self._soft_u = np.clip(z[: self.m], self.u_min, self.u_max)
+        self._soft_u = np.clip(point, self.u_min, self.u_max)
         return Rows(rows.h, rows.lf + shift + 1e-9, rows.lg, rows.gamma, rows.inside, rows.level)
 
+    def _soft_stage(self, u_ref: np.ndarray, rows: Rows, soft: np.ndarray, point: np.ndarray):
+        """One slack stage: (u (m,), s (k,)) of ``min |u - u_ref|^2 + w |s|^2`` with the ``soft``
+        rows (k,) bool relaxed by s >= 0 and the others held, or None if PIQP fails. ``exact2``:
+        :func:`~c3bf_mj.qp2.soft_optimum` from ``point`` (which meets the held rows), PIQP when it
+        does not settle."""
+        if self.exact_slack:
+            A0, A1, B = rows.lg[:, 0], rows.lg[:, 1], rows.offset
+            (lo0, hi0), (lo1, hi1) = self._box
+            held = ~soft
+            hard = (np.concatenate([A0[held], _BOX0]), np.concatenate([A1[held], _BOX1]),
+                    np.concatenate([B[held], (-lo0, -lo1, hi0, hi1)]))
+            floor = -1e-9 * (1.0 + float(np.abs(hard[2]).max()))
+            u = soft_optimum(float(u_ref[0]), float(u_ref[1]), (A0[soft], A1[soft], B[soft]), hard,
+                             self.slack_weight, (float(point[0]), float(point[1])), floor)
+            if u is not None:
+                s = np.zeros(rows.count)
+                s[soft] = np.maximum(0.0, -(A0[soft] * u[0] + A1[soft] * u[1] + B[soft]))
+                return np.array(u), s
+        size = self.padded_size(rows.count)
+        soft_qp = self._solver(True, size)
+        G, h_l = self._padded(rows, size, slack=True)
+        G[np.flatnonzero(~soft), self.m + np.flatnonzero(~soft)] = 0.0  # held rows get no slack
+        soft_qp.update(c=np.concatenate([-u_ref, np.zeros(size)]), G=G, h_l=h_l)
+        if soft_qp.solve() != piqp.PIQP_SOLVED:
+            return None
+        z = soft_qp.result.x
+        s = np.zeros(rows.count)
+        s[soft] = np.maximum(z[self.m : self.m + rows.count][soft], 0.0)
+        return z[: self.m], s
+
     def _solve_hard(self, u_ref: np.ndarray, rows: Rows) -> np.ndarray | None:
-        """The polished optimum of the hard QP, or None when PIQP does not solve it."""
+        """The optimum of the hard QP, or None when there is none: ``exact2`` by
+        :func:`~c3bf_mj.qp2.hard_optimum`, else (or when that cannot decide) PIQP, polished."""
+        if self.exact_slack:
+            u = hard_optimum_arrays(float(u_ref[0]), float(u_ref[1]), rows.lg[:, 0], rows.lg[:, 1], rows.offset,
+                                    self._box)
+            if u is INFEASIBLE:
+                return None
+            if u is not None:
+                return np.array(u)
         size = self.padded_size(rows.count)
         hard = self._solver(False, size)
         G, h_l = self._padded(rows, size, slack=False)
@@ -270,149 +318,11 @@ class SafetyFilter:
         return self._polish(u_ref, rows, hard.result)
 
     def _polish(self, u_ref: np.ndarray, rows: Rows, result) -> np.ndarray:
-        """Re-solve on PIQP's active set as equalities; keep PIQP's answer if that fails.
-
-        On an active set {a_i u + b_i = 0} the optimum is u = u_ref + A^T mu with
-        (A A^T) mu = -(A u_ref + b); it is accepted when mu >= 0 and every
-        constraint holds, i.e. when it satisfies the KKT conditions. The
-        candidates (PIQP's positive duals and tight constraints) can be a superset
-        of the active set: nearly tight inactive constraints carry small duals,
-        and a degenerate vertex has more than m tight constraints. PIQP's own set
-        is tried first, then every subset of at most m candidates; the KKT point
-        is unique, so the first subset that passes is the optimum.
-        """
-        if self.m == 2:
-            return self._polish_2d(u_ref, rows, result)
-        u_piqp = np.minimum(np.maximum(result.x[: self.m], self.u_min), self.u_max)
-        k, m = rows.count, self.m
-        tol = 1e-7
-        A = np.concatenate([rows.lg, self._eye, -self._eye])  # every constraint as a @ u + b >= 0
-        b = np.concatenate([rows.offset, -self.u_min, self.u_max])
-        duals = np.concatenate([result.z_l[:k], result.z_bl, result.z_bu])
-        cand = np.flatnonzero((duals > tol) | (np.abs(A @ u_piqp + b) < tol))
-        if cand.size == 0 or cand.size > 8:
-            return u_piqp
-        scale = -1e-9 * (1.0 + np.abs(b).max())
-        subsets = [tuple(cand)] if cand.size <= m else []
-        subsets += [act for size in range(1, min(m, cand.size) + 1) for act in itertools.combinations(cand, size)]
-        for act in subsets:
-            Aa, ba = A[list(act)], b[list(act)]
-            M = Aa @ Aa.T
-            if abs(np.linalg.det(M)) < 1e-12 * (1.0 + np.abs(M).max()) ** len(act):
-                continue
-            mu = np.linalg.solve(M, -(Aa @ u_ref + ba))
-            if mu.min() < -1e-9:
-                continue
-            u = u_ref + Aa.T @ mu
-            if (A @ u + b).min() >= scale:
-                return np.minimum(np.maximum(u, self.u_min), self.u_max)
-        return u_piqp
-
-
-    def _polish_2d(self, u_ref: np.ndarray, rows: Rows, result) -> np.ndarray:
-        """``_polish`` for two inputs in plain floats (the numpy version costs ~5x more)."""
-        lo0, lo1 = float(self.u_min[0]), float(self.u_min[1])
-        hi0, hi1 = float(self.u_max[0]), float(self.u_max[1])
-        x0 = min(max(float(result.x[0]), lo0), hi0)
-        x1 = min(max(float(result.x[1]), lo1), hi1)
+        """PIQP's answer made exact on the active set it reports (:func:`~c3bf_mj.qp_polish.polish`)."""
         k = rows.count
-        cons = [(float(a), float(c), float(b)) for (a, c), b in zip(rows.lg.tolist(), rows.offset.tolist())]
-        cons += [(1.0, 0.0, -lo0), (0.0, 1.0, -lo1), (-1.0, 0.0, hi0), (0.0, -1.0, hi1)]
-        duals = list(result.z_l[:k]) + list(result.z_bl[:2]) + list(result.z_bu[:2])
-        tol = 1e-7
-        cand = [j for j, ((a, c, b), z) in enumerate(zip(cons, duals)) if z > tol or abs(a * x0 + c * x1 + b) < tol]
-        if not cand or len(cand) > 8:
-            return np.array([x0, x1])
-        r0, r1 = float(u_ref[0]), float(u_ref[1])
-        floor = -1e-9 * (1.0 + max(abs(b) for _, _, b in cons))
-        subsets = ([tuple(cand)] if len(cand) <= 2 else []) + [(j,) for j in cand]
-        subsets += list(itertools.combinations(cand, 2))
-        for act in subsets:
-            if len(act) == 1:
-                a, c, b = cons[act[0]]
-                aa = a * a + c * c
-                if aa < 1e-24:
-                    continue
-                mu = -(a * r0 + c * r1 + b) / aa
-                if mu < -1e-9:
-                    continue
-                u0, u1 = r0 + mu * a, r1 + mu * c
-            else:
-                (a, c, b), (d, e, f) = cons[act[0]], cons[act[1]]
-                det = a * e - c * d
-                if abs(det) < 1e-12 * (1.0 + max(abs(a), abs(c), abs(d), abs(e))) ** 2:
-                    continue
-                u0, u1 = (-b * e + f * c) / det, (-f * a + b * d) / det  # both rows tight
-                g0, g1 = u0 - r0, u1 - r1  # = A^T mu
-                mu1, mu2 = (g0 * e - g1 * d) / det, (a * g1 - c * g0) / det
-                if mu1 < -1e-9 or mu2 < -1e-9:
-                    continue
-            if all(a * u0 + c * u1 + b >= floor for a, c, b in cons):
-                return np.array([min(max(u0, lo0), hi0), min(max(u1, lo1), hi1)])
-        return np.array([x0, x1])
-
-
-def _exact2(r0: float, r1: float, lg, b, box) -> tuple[float, float] | None:
-    """The optimum of ``min |u - r|^2, a u + b >= 0 (rows lg, b), box`` for two inputs, or None.
-
-    A dual active-set method: from u = r, add the most violated constraint to the (at most two)
-    active ones, move to the optimum of the QP with only those constraints (enumerating their
-    subsets), and repeat until every constraint holds to 1e-9 (1 + max |b|) (``_polish``'s
-    tolerance). Each restricted QP relaxes the full one, so a point optimal for it and feasible
-    for all is the optimum. None when no restricted optimum exists or it does not settle
-    (infeasible, or degenerate beyond the tolerance): PIQP decides then.
-    """
-    (lo0, hi0), (lo1, hi1) = box
-    cons = [(a, c, bb) for (a, c), bb in zip(lg, b)]
-    cons += [(1.0, 0.0, -lo0), (0.0, 1.0, -lo1), (-1.0, 0.0, hi0), (0.0, -1.0, hi1)]
-    floor = -1e-9 * (1.0 + max(max(map(abs, b), default=0.0), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
-    u0, u1, active = r0, r1, []
-    for _ in range(2 * len(cons) + 2):
-        res = [a * u0 + c * u1 + bb for a, c, bb in cons]
-        worst = min(res)
-        if worst >= floor:
-            return min(max(u0, lo0), hi0), min(max(u1, lo1), hi1)
-        jw = res.index(worst)
-        S = active + [jw]
-        sol = _restricted_optimum(r0, r1, [cons[j] for j in S], floor)
-        if sol is None:
-            return None
-        u0, u1, act = sol
-        active = [S[j] for j in act]
-    return None
-
-
-def _restricted_optimum(r0: float, r1: float, cons: list, floor: float):
-    """(u0, u1, indices of the active constraints) of ``min |u - r|^2`` over the few ``cons``
-    (a, c, b) (``a u0 + c u1 + b >= 0``), by enumerating their subsets of at most two, with the
-    expressions of ``_polish_2d`` (so both give the same numbers); None if none passes."""
-    res = [a * r0 + c * r1 + bb for a, c, bb in cons]
-    if all(v >= floor for v in res):
-        return r0, r1, []
-    n = len(cons)
-    for j in range(n):
-        if res[j] >= 0.0:
-            continue
-        a, c, bb = cons[j]
-        aa = a * a + c * c
-        if aa < 1e-24:
-            continue
-        mu = -(a * r0 + c * r1 + bb) / aa
-        u0, u1 = r0 + mu * a, r1 + mu * c
-        if all(p * u0 + q * u1 + w >= floor for p, q, w in cons):
-            return u0, u1, [j]
-    for i, j in itertools.combinations(range(n), 2):
-        (a, c, bb), (d, e, f) = cons[i], cons[j]
-        det = a * e - c * d
-        if abs(det) < 1e-12 * (1.0 + max(abs(a), abs(c), abs(d), abs(e))) ** 2:
-            continue
-        u0, u1 = (-bb * e + f * c) / det, (-f * a + bb * d) / det  # both tight
-        g0, g1 = u0 - r0, u1 - r1  # = A^T mu
-        if (g0 * e - g1 * d) / det < -1e-9 or (a * g1 - c * g0) / det < -1e-9:
-            continue
-        if all(p * u0 + q * u1 + w >= floor for p, q, w in cons):
-            return u0, u1, [i, j]
-    return None
+        cons = [(tuple(a), b) for a, b in zip(rows.lg.tolist(), rows.offset.tolist())] + self._box_cons
+        duals = result.z_l[:k].tolist() + result.z_bl[: self.m].tolist() + result.z_bu[: self.m].tolist()
+        return polish(u_ref, result.x[: self.m], cons, duals, self.u_min, self.u_max)
 
 
 def _us(t0: float) -> float:

@@ -1,0 +1,253 @@
+"""Exact solvers of the filter's QPs for two inputs, in plain floats (``filter.solver: exact2``).
+
+A constraint is a float triple ``(a, c, b)`` meaning ``a u0 + c u1 + b >= 0``.
+
+- :func:`hard_optimum`: ``min |u - r|^2`` over rows and the box (the CBF-QP), by a dual active-set
+  method; it returns the optimum, :data:`INFEASIBLE` when a Farkas certificate shows that no u
+  meets the rows, or None when it cannot decide (degenerate beyond tolerance).
+- :func:`soft_optimum`: the slack stage ``min |u - r|^2 + w |s|^2`` s.t. ``a_i u + b_i + s_i >= 0``
+  (soft rows), hard rows and the box. Eliminating ``s_i = max(0, -(a_i u + b_i))`` leaves a
+  strictly convex piecewise quadratic F(u) over the hard set. Newton's method on its pieces:
+  with V the soft rows violated at u, the quadratic of that piece
+  ``q_V(v) = |v - r|^2 / 2 + w/2 sum_V (a_i v + b_i)^2`` is minimised over the hard set exactly
+  (a Cholesky change of variables ``y = L^T v``, ``L L^T = I + w sum_V a_i a_i^T``, turns it into
+  the projection that :func:`hard_optimum`'s method solves), then an exact line search on F
+  from u towards that minimiser. It stops when the minimiser violates exactly the rows V it was
+  built with: then F = q_V to first order there, so the KKT conditions of F hold (the optimum).
+  F decreases on every step and the pieces are finitely many (the finite Newton method).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+#: returned by :func:`hard_optimum` when the rows cannot all be met
+INFEASIBLE = "infeasible"
+
+
+def box_constraints(box) -> list[tuple[float, float, float]]:
+    """The box ((lo0, hi0), (lo1, hi1)) as four constraints (lower bounds, then upper)."""
+    (lo0, hi0), (lo1, hi1) = box
+    return [(1.0, 0.0, -lo0), (0.0, 1.0, -lo1), (-1.0, 0.0, hi0), (0.0, -1.0, hi1)]
+
+
+def hard_optimum(r0: float, r1: float, lg, b, box):
+    """The optimum ``(u0, u1)`` of ``min |u - r|^2, a u + b >= 0 (rows lg, b), box``,
+    :data:`INFEASIBLE`, or None (undecided: PIQP decides then).
+
+    A dual active-set method: from u = r, add the most violated constraint to the (at most two)
+    active ones, move to the optimum of the QP with only those constraints (enumerating their
+    subsets), and repeat until every constraint holds to 1e-9 (1 + max |b|) (the polish's
+    tolerance). Each restricted QP relaxes the full one, so a point optimal for it and feasible
+    for all is the optimum, and a restricted QP with no feasible point proves the full one has none.
+    """
+    (lo0, hi0), (lo1, hi1) = box
+    cons = [(a, c, bb) for (a, c), bb in zip(lg, b)] + box_constraints(box)
+    floor = -1e-9 * (1.0 + max(max(map(abs, b), default=0.0), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
+    out = _dual_active_set(r0, r1, cons, floor)
+    if out is None or out is INFEASIBLE:
+        return out
+    return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
+
+
+def _dual_active_set(r0: float, r1: float, cons: list, floor: float):
+    """(u0, u1) of ``min |u - r|^2`` over ``cons``; INFEASIBLE or None as in :func:`hard_optimum`."""
+    u0, u1, active = r0, r1, []
+    for _ in range(2 * len(cons) + 2):
+        res = [a * u0 + c * u1 + bb for a, c, bb in cons]
+        worst = min(res)
+        if worst >= floor:
+            return u0, u1
+        jw = res.index(worst)
+        S = active + [jw]
+        sol = _restricted_optimum(r0, r1, [cons[j] for j in S], floor)
+        if sol is None:
+            return INFEASIBLE if infeasible([cons[j] for j in S], floor) else None
+        u0, u1, act = sol
+        active = [S[j] for j in act]
+    return None
+
+
+def hard_optimum_arrays(r0: float, r1: float, A0, A1, B, box, floor: float | None = None):
+    """:func:`hard_optimum` with the rows as arrays ``A0 u0 + A1 u1 + B >= 0`` (k,), box appended
+    here: the same iterations with each residual pass in numpy (the same floats: elementwise
+    products and sums), for many rows."""
+    (lo0, hi0), (lo1, hi1) = box
+    A0 = np.concatenate([A0, _BOX0])
+    A1 = np.concatenate([A1, _BOX1])
+    B = np.concatenate([B, (-lo0, -lo1, hi0, hi1)])
+    if floor is None:
+        floor = -1e-9 * (1.0 + max(float(np.abs(B[:-4]).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
+    out = _dual_active_set_arrays(r0, r1, A0, A1, B, floor)
+    if out is None or out is INFEASIBLE:
+        return out
+    return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
+
+
+_BOX0 = np.array([1.0, 0.0, -1.0, 0.0])
+_BOX1 = np.array([0.0, 1.0, 0.0, -1.0])
+
+
+def _dual_active_set_arrays(r0: float, r1: float, A0, A1, B, floor: float):
+    """:func:`_dual_active_set` on arrays (k,)."""
+    u0, u1, active = r0, r1, []
+    for _ in range(2 * B.size + 2):
+        res = A0 * u0 + A1 * u1 + B
+        jw = int(res.argmin())
+        if res[jw] >= floor:
+            return u0, u1
+        S = active + [jw]
+        cons = [(float(A0[j]), float(A1[j]), float(B[j])) for j in S]
+        sol = _restricted_optimum(r0, r1, cons, floor)
+        if sol is None:
+            return INFEASIBLE if infeasible(cons, floor) else None
+        u0, u1, act = sol
+        active = [S[j] for j in act]
+    return None
+
+
+def _restricted_optimum(r0: float, r1: float, cons: list, floor: float):
+    """(u0, u1, indices of the active constraints) of ``min |u - r|^2`` over the few ``cons``
+    by enumerating their subsets of at most two, with the expressions of
+    :func:`c3bf_mj.qp_polish.polish` (so both give the same numbers); None if none passes."""
+    res = [a * r0 + c * r1 + bb for a, c, bb in cons]
+    if all(v >= floor for v in res):
+        return r0, r1, []
+    n = len(cons)
+    for j in range(n):
+        if res[j] >= 0.0:
+            continue
+        a, c, bb = cons[j]
+        aa = a * a + c * c
+        if aa < 1e-24:
+            continue
+        mu = -(a * r0 + c * r1 + bb) / aa
+        u0, u1 = r0 + mu * a, r1 + mu * c
+        if all(p * u0 + q * u1 + w >= floor for p, q, w in cons):
+            return u0, u1, [j]
+    for i, j in itertools.combinations(range(n), 2):
+        (a, c, bb), (d, e, f) = cons[i], cons[j]
+        det = a * e - c * d
+        if abs(det) < 1e-12 * (1.0 + max(abs(a), abs(c), abs(d), abs(e))) ** 2:
+            continue
+        u0, u1 = (-bb * e + f * c) / det, (-f * a + bb * d) / det  # both tight
+        g0, g1 = u0 - r0, u1 - r1  # = A^T mu
+        if (g0 * e - g1 * d) / det < -1e-9 or (a * g1 - c * g0) / det < -1e-9:
+            continue
+        if all(p * u0 + q * u1 + w >= floor for p, q, w in cons):
+            return u0, u1, [i, j]
+    return None
+
+
+def infeasible(cons: list, floor: float) -> bool:
+    """Whether a Farkas certificate shows that the (at most three) ``cons`` have no common point:
+    ``lambda >= 0`` with ``sum lambda_i a_i = 0`` and ``sum lambda_i b_i < 0`` by more than
+    the tolerance (two opposite parallel rows, or three whose normals surround the origin)."""
+    for sub in itertools.combinations(cons, 2):
+        (a, c, b), (d, e, f) = sub
+        na, nd = math.hypot(a, c), math.hypot(d, e)
+        if na == 0.0 or nd == 0.0:
+            if (na == 0.0 and b < floor) or (nd == 0.0 and f < floor):
+                return True
+            continue
+        if abs(a * e - c * d) <= 1e-12 * na * nd and a * d + c * e < 0.0:  # opposite normals
+            if b / na + f / nd < 4.0 * floor:
+                return True
+    if len(cons) == 3:
+        (a1, c1, b1), (a2, c2, b2), (a3, c3, b3) = cons
+        lam = (a2 * c3 - c2 * a3, a3 * c1 - c3 * a1, a1 * c2 - c1 * a2)  # sum lam_i a_i = 0
+        if min(lam) < 0.0:
+            lam = tuple(-v for v in lam)
+        if min(lam) > 0.0:
+            scale = max(lam[0] * math.hypot(a1, c1), lam[1] * math.hypot(a2, c2), lam[2] * math.hypot(a3, c3))
+            return lam[0] * b1 + lam[1] * b2 + lam[2] * b3 < 4.0 * floor * scale
+    return False
+
+
+def soft_optimum(r0: float, r1: float, soft, hard, w: float, start, floor: float):
+    """(u0, u1) minimising ``|u - r|^2 + w sum_soft max(0, -(a u + b))^2`` over the ``hard``
+    constraints (box included), from ``start`` (a point that meets them); None when it does not
+    settle (PIQP decides then). ``soft``, ``hard``: (a (k,), c (k,), b (k,)) arrays. The slacks
+    are ``max(0, -(a u + b))`` of the soft rows."""
+    S0, S1, SB = soft
+    u0, u1 = start
+    V = S0 * u0 + S1 * u1 + SB < 0.0
+    for _ in range(3 * SB.size + 20):
+        v = _piece_minimum(r0, r1, S0[V], S1[V], SB[V], hard, w, floor)
+        if v is None:
+            return None
+        v0, v1 = v
+        V_v = S0 * v0 + S1 * v1 + SB < 0.0
+        if np.array_equal(V_v, V):
+            return v0, v1
+        t = _line_search(r0, r1, soft, w, u0, u1, v0 - u0, v1 - u1)
+        u0, u1 = u0 + t * (v0 - u0), u1 + t * (v1 - u1)
+        V = S0 * u0 + S1 * u1 + SB < 0.0
+    return None
+
+
+def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
+    """The minimiser of ``|v - r|^2 / 2 + w/2 sum (a v + b)^2`` (rows a, c, b (j,)) over ``hard``, or None."""
+    q00 = 1.0 + w * float(a @ a)
+    q01 = w * float(a @ c)
+    q11 = 1.0 + w * float(c @ c)
+    p0 = r0 - w * float(b @ a)
+    p1 = r1 - w * float(b @ c)
+    # Q = L L^T with L = [[l00, 0], [l10, l11]]; y = L^T v, the unconstrained minimiser y* = L^{-1} p
+    l00 = math.sqrt(q00)
+    l10 = q01 / l00
+    l11 = math.sqrt(q11 - l10 * l10)
+    y0 = p0 / l00
+    y1 = (p1 - l10 * y0) / l11
+    # a v = a L^{-T} y = (L^{-1} a) y, scaled to a unit normal (the residual a distance in y:
+    # L^{-1} shrinks, so the tolerance is at least as tight as in v for |a| <= 1)
+    H0, H1, HB = hard
+    t0 = H0 / l00
+    t1 = (H1 - l10 * t0) / l11
+    n = np.hypot(t0, t1)
+    zero = n == 0.0
+    if zero.any():
+        if (HB[zero] < floor).any():
+            return None
+        t0, t1, HB, n = t0[~zero], t1[~zero], HB[~zero], n[~zero]
+    y = _dual_active_set_arrays(y0, y1, t0 / n, t1 / n, HB / n, floor)
+    if y is None or y is INFEASIBLE:
+        return None
+    v1 = y[1] / l11
+    return (y[0] - l10 * v1) / l00, v1
+
+
+def _line_search(r0, r1, soft, w, u0, u1, d0, d1) -> float:
+    """The t in [0, 1] minimising F(u + t d) exactly: F' is piecewise linear in t, with a kink
+    where a soft row's residual ``rho + t sigma`` changes sign."""
+    S0, S1, SB = soft
+    rho = S0 * u0 + S1 * u1 + SB
+    sigma = S0 * d0 + S1 * d1
+    on = (rho < 0.0) | ((rho == 0.0) & (sigma < 0.0))  # violated just after t = 0
+    # F'(t) = alpha + beta t on a piece
+    alpha = (u0 - r0) * d0 + (u1 - r1) * d1 + w * float(rho[on] @ sigma[on])
+    beta = d0 * d0 + d1 * d1 + w * float(sigma[on] @ sigma[on])
+    leave = on & (sigma > 0.0)
+    enter = ~on & (sigma < 0.0)
+    kink = leave | enter
+    tk = -rho[kink] / sigma[kink]
+    inside = tk < 1.0
+    tk = tk[inside]
+    sign = np.where(leave[kink], -1.0, 1.0)[inside]
+    order = np.argsort(tk, kind="stable")
+    tk, sign = tk[order], sign[order]
+    rs = (rho[kink] * sigma[kink])[inside][order] * sign * w
+    ss = (sigma[kink] ** 2)[inside][order] * sign * w
+    # alpha, beta before kink j: alpha + sum of rs[:j]
+    al = alpha + np.concatenate([[0.0], np.cumsum(rs)])
+    be = beta + np.concatenate([[0.0], np.cumsum(ss)])
+    lo = np.concatenate([[0.0], tk])
+    hi = np.concatenate([tk, [1.0]])
+    reach = al + be * hi >= 0.0  # F' reaches 0 on this piece
+    if not reach.any():
+        return 1.0
+    j = int(reach.argmax())
+    return float(min(max(lo[j], -al[j] / be[j]), hi[j])) if be[j] > 0.0 else float(lo[j])
