@@ -13,7 +13,8 @@ A constraint is a float triple ``(a, c, b)`` meaning ``a u0 + c u1 + b >= 0``.
   (a Cholesky change of variables ``y = L^T v``, ``L L^T = I + w sum_V a_i a_i^T``, turns it into
   the projection that :func:`hard_optimum`'s method solves), then an exact line search on F
   from u towards that minimiser. It stops when the minimiser violates exactly the rows V it was
-  built with: then F = q_V to first order there, so the KKT conditions of F hold (the optimum).
+  built with: then F = q_V to first order there, so the KKT conditions of F hold (the optimum);
+  or when the step is rounding (1e-13), a soft row through the minimiser.
   F decreases on every step and the pieces are finitely many (the finite Newton method).
 """
 
@@ -181,8 +182,8 @@ def soft_optimum(r0: float, r1: float, soft, hard, w: float, start, floor: float
             return None
         v0, v1 = v
         V_v = S0 * v0 + S1 * v1 + SB < 0.0
-        if np.array_equal(V_v, V):
-            return v0, v1
+        if np.array_equal(V_v, V) or abs(v0 - u0) + abs(v1 - u1) <= 1e-13 * (1.0 + abs(u0) + abs(u1)):
+            return v0, v1  # optimal; or no step left but rounding (a soft row through a vertex)
         t = _line_search(r0, r1, soft, w, u0, u1, v0 - u0, v1 - u1)
         u0, u1 = u0 + t * (v0 - u0), u1 + t * (v1 - u1)
         V = S0 * u0 + S1 * u1 + SB < 0.0

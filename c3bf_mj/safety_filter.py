@@ -157,22 +157,35 @@ class SafetyFilter:
         """Filter u_ref (m,) through rows; u_brake (m,), or a function of no argument that
         returns it, is used by policy ``brake`` (and when nothing else is found)."""
         t0 = time.perf_counter()
-        if self.m == 2 and rows.count <= self.max_rows:  # inactive in floats: most ticks end here
-            lg, b = rows.scalar
-            holds = self.holds_at_clip(u_ref, lg, b)
-            if holds:
-                return FilterResult(self.clip(u_ref), False, Status.INACTIVE, 0.0, _us(t0))
-            if holds is None:  # a row tight at clip(u_ref), or a non-finite input: decide with arrays
+        k = rows.count
+        if self.m == 2 and k <= self.max_rows:  # inactive in floats: most ticks end here
+            r0, r1 = u_ref.tolist() if type(u_ref) is np.ndarray else u_ref
+            r0, r1 = float(r0), float(r1)
+            (lo0, hi0), (lo1, hi1) = self._box
+            u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)  # = min(max(r, lo), hi), NaN kept
+            u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
+            big = k > self.SMALL  # many rows: residuals and the exact QP's passes in numpy (the same floats)
+            if big:
+                A0, A1, B = rows.lg[:, 0], rows.lg[:, 1], rows.offset
+                res = A0 * u0 + A1 * u1 + B
+                total, worst = float(res.sum()), float(res.min())
+            else:
+                lg, b = rows.scalar
+                res = [a * u0 + c * u1 + bb for (a, c), bb in zip(lg, b)]
+                total, worst = sum(res), min(res, default=1.0)
+            if math.isfinite(r0 + r1 + total) and not -1e-9 <= worst <= 1e-9:
+                if worst > 0.0:
+                    return FilterResult(np.array((u0, u1)), False, Status.INACTIVE, 0.0, _us(t0))
+            else:  # a row tight at clip(u_ref), or a non-finite input: decide with arrays
                 return self._solve(t0, u_ref, rows, u_brake)
-            r0, r1 = float(u_ref[0]), float(u_ref[1])
             known = False
             if self.exact:
-                u = hard_optimum(r0, r1, lg, b, self._box)
+                u = hard_optimum_arrays(r0, r1, A0, A1, B, self._box) if big else hard_optimum(r0, r1, lg, b, self._box)
                 if u is INFEASIBLE:
                     known = self.exact_slack
                 elif u is not None:
                     return FilterResult(np.array(u), True, Status.SOLVED, 0.0, _us(t0))
-            return self._solve_active(t0, np.array([r0, r1]), rows, u_brake, self.clip(u_ref), known)
+            return self._solve_active(t0, np.array((r0, r1)), rows, u_brake, np.array((u0, u1)), known)
         return self._solve(t0, u_ref, rows, u_brake)
 
     def holds_at_clip(self, u_ref, lg, b) -> bool | None:
@@ -181,12 +194,12 @@ class SafetyFilter:
         1e-9 (rounding cannot change the answer), None when one is within it or an input is not
         finite (then ``Rows.slack_at`` decides)."""
         r0, r1 = float(u_ref[0]), float(u_ref[1])
-        if not math.isfinite(r0 + r1 + sum(b) + sum(a + c for a, c in lg)):
-            return None
         (lo0, hi0), (lo1, hi1) = self._box
-        u0, u1 = min(max(r0, lo0), hi0), min(max(r1, lo1), hi1)
-        worst = min([a * u0 + c * u1 + bb for (a, c), bb in zip(lg, b)], default=1.0)
-        if -1e-9 <= worst <= 1e-9:
+        u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)
+        u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
+        res = [a * u0 + c * u1 + bb for (a, c), bb in zip(lg, b)]
+        worst = min(res, default=1.0)
+        if not math.isfinite(r0 + r1 + sum(res)) or -1e-9 <= worst <= 1e-9:
             return None
         return worst > 0.0
 
