@@ -11,8 +11,8 @@ A constraint is a float triple ``(a, c, b)`` meaning ``a u0 + c u1 + b >= 0``.
   with V the soft rows violated at u, the quadratic of that piece
   ``q_V(v) = |v - r|^2 / 2 + w/2 sum_V (a_i v + b_i)^2`` is minimised over the hard set exactly
   (a Cholesky change of variables ``y = L^T v``, ``L L^T = I + w sum_V a_i a_i^T``, turns it into
-  the projection that :func:`hard_optimum`'s method solves), then an exact line search on F
-  from u towards that minimiser. It stops when the minimiser violates exactly the rows V it was
+  the projection that :func:`hard_optimum`'s method solves), then the full step to that
+  minimiser if it lowers F, else an exact line search on F towards it. It stops when the minimiser violates exactly the rows V it was
   built with: then F = q_V to first order there, so the KKT conditions of F hold (the optimum);
   or when the step is rounding (1e-13), a soft row through the minimiser.
   F decreases on every step and the pieces are finitely many (the finite Newton method).
@@ -184,10 +184,19 @@ def soft_optimum(r0: float, r1: float, soft, hard, w: float, start, floor: float
         V_v = S0 * v0 + S1 * v1 + SB < 0.0
         if np.array_equal(V_v, V) or abs(v0 - u0) + abs(v1 - u1) <= 1e-13 * (1.0 + abs(u0) + abs(u1)):
             return v0, v1  # optimal; or no step left but rounding (a soft row through a vertex)
+        if _value(r0, r1, S0, S1, SB, w, v0, v1) < _value(r0, r1, S0, S1, SB, w, u0, u1):
+            u0, u1, V = v0, v1, V_v  # the full step decreases F (the iterates stay the finitely many v)
+            continue
         t = _line_search(r0, r1, soft, w, u0, u1, v0 - u0, v1 - u1)
         u0, u1 = u0 + t * (v0 - u0), u1 + t * (v1 - u1)
         V = S0 * u0 + S1 * u1 + SB < 0.0
     return None
+
+
+def _value(r0, r1, S0, S1, SB, w, u0, u1) -> float:
+    """F(u) = |u - r|^2 / 2 + w/2 sum min(0, a u + b)^2."""
+    res = np.minimum(S0 * u0 + S1 * u1 + SB, 0.0)
+    return 0.5 * ((u0 - r0) ** 2 + (u1 - r1) ** 2) + 0.5 * w * float(res @ res)
 
 
 def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
