@@ -6,6 +6,8 @@ Writes ``results/benchmarks.md``. Figures (goals from the project's issues):
 - the CBF-QP on the active ticks of real runs (``filter_qp.py``) against the same QP solved
   with CVXOPT, the paper's solver: >= 20x; median <= 22 µs, p99 <= 60 µs, 30 obstacles <= 40 µs,
   an inactive tick <= 5 µs (the default solver, exact2; PIQP beside it);
+- one filter tick (rows + QP) with 100 moving obstacles (``density_tick.py``): p99 <= 200 µs,
+  exact2 against PIQP on the same ticks;
 - one MuJoCo run against physics alone (mj_step of the same model, the same substeps and the
   controls and obstacle poses that run produced, replayed in the same benchmark run): >= 0.55;
 - run with recording against without: <= 1.15;
@@ -30,6 +32,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+import density_tick  # noqa: E402
 import filter_qp  # noqa: E402
 import mujoco_loop  # noqa: E402
 import recording_overhead  # noqa: E402
@@ -105,6 +108,7 @@ def main() -> None:
                  f"{q['many_piqp_median_us']:.1f} µs"))
     rows.append(("inactive tick", f"{q['inactive_median_us']:.1f} µs", "<= 5 µs",
                  f"`SafetyFilter.solve` when clip(u_ref) satisfies every row, {q['inactive_ticks']} ticks of the same runs"))
+    rows.append(density_tick.benchmark_row(500 if args.quick else 1000))
     for name in ("unicycle_multi_static", "unicycle_overtaking"):
         lp, ph, res, steps = mujoco_loop.measure(str(ROOT / "scenarios" / f"{name}.yaml"), reps)
         rows.append((f"MuJoCo run / physics alone: {name}", f"{lp / ph:.3f}", ">= 0.55",

@@ -73,35 +73,38 @@ def _dual_active_set(r0: float, r1: float, cons: list, floor: float):
 
 
 def hard_optimum_arrays(r0: float, r1: float, A0, A1, B, box, floor: float | None = None):
-    """:func:`hard_optimum` with the rows as arrays ``A0 u0 + A1 u1 + B >= 0`` (k,), box appended
-    here: the same iterations with each residual pass in numpy (the same floats: elementwise
-    products and sums), for many rows."""
+    """:func:`hard_optimum` with the rows as arrays ``A0 u0 + A1 u1 + B >= 0`` (k,): the same
+    iterations with each residual pass in numpy (the same floats: elementwise products and
+    sums), for many rows."""
     (lo0, hi0), (lo1, hi1) = box
-    A0 = np.concatenate([A0, _BOX0])
-    A1 = np.concatenate([A1, _BOX1])
-    B = np.concatenate([B, (-lo0, -lo1, hi0, hi1)])
     if floor is None:
-        floor = -1e-9 * (1.0 + max(float(np.abs(B[:-4]).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
-    out = _dual_active_set_arrays(r0, r1, A0, A1, B, floor)
+        floor = -1e-9 * (1.0 + max(float(np.abs(B).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
+    out = _dual_active_set_arrays(r0, r1, A0, A1, B, floor, box_constraints(box))
     if out is None or out is INFEASIBLE:
         return out
     return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
 
 
-_BOX0 = np.array([1.0, 0.0, -1.0, 0.0])
-_BOX1 = np.array([0.0, 1.0, 0.0, -1.0])
-
-
-def _dual_active_set_arrays(r0: float, r1: float, A0, A1, B, floor: float):
-    """:func:`_dual_active_set` on arrays (k,)."""
+def _dual_active_set_arrays(r0: float, r1: float, A0, A1, B, floor: float, extra=()):
+    """:func:`_dual_active_set` on the rows as arrays (k,) followed by the few ``extra``
+    constraints (the box) in floats; constraint j >= k is ``extra[j - k]``."""
+    k = B.size
+    cons_of = lambda j: (float(A0[j]), float(A1[j]), float(B[j])) if j < k else extra[j - k]  # noqa: E731
     u0, u1, active = r0, r1, []
-    for _ in range(2 * B.size + 2):
-        res = A0 * u0 + A1 * u1 + B
-        jw = int(res.argmin())
-        if res[jw] >= floor:
+    for _ in range(2 * (k + len(extra)) + 2):
+        jw, worst = -1, math.inf
+        if k:
+            res = A0 * u0 + A1 * u1 + B
+            jw = int(res.argmin())
+            worst = float(res[jw])
+        for j, (a, c, bb) in enumerate(extra):  # after the rows: ties go to the first, as list.index
+            v = a * u0 + c * u1 + bb
+            if v < worst:
+                jw, worst = k + j, v
+        if worst >= floor:
             return u0, u1
         S = active + [jw]
-        cons = [(float(A0[j]), float(A1[j]), float(B[j])) for j in S]
+        cons = [cons_of(j) for j in S]
         sol = _restricted_optimum(r0, r1, cons, floor)
         if sol is None:
             return INFEASIBLE if infeasible(cons, floor) else None
@@ -114,6 +117,17 @@ def _restricted_optimum(r0: float, r1: float, cons: list, floor: float):
     """(u0, u1, indices of the active constraints) of ``min |u - r|^2`` over the few ``cons``
     by enumerating their subsets of at most two, with the expressions of
     :func:`c3bf_mj.qp_polish.polish` (so both give the same numbers); None if none passes."""
+    if len(cons) == 1:  # the loops below for one constraint, unrolled
+        a, c, bb = cons[0]
+        v = a * r0 + c * r1 + bb
+        if v >= floor:
+            return r0, r1, []
+        aa = a * a + c * c
+        if v >= 0.0 or aa < 1e-24:
+            return None
+        mu = -(a * r0 + c * r1 + bb) / aa
+        u0, u1 = r0 + mu * a, r1 + mu * c
+        return (u0, u1, [0]) if a * u0 + c * u1 + bb >= floor else None
     res = [a * r0 + c * r1 + bb for a, c, bb in cons]
     if all(v >= floor for v in res):
         return r0, r1, []
@@ -170,8 +184,9 @@ def infeasible(cons: list, floor: float) -> bool:
 
 def soft_optimum(r0: float, r1: float, soft, hard, w: float, start, floor: float):
     """(u0, u1) minimising ``|u - r|^2 + w sum_soft max(0, -(a u + b))^2`` over the ``hard``
-    constraints (box included), from ``start`` (a point that meets them); None when it does not
-    settle (PIQP decides then). ``soft``, ``hard``: (a (k,), c (k,), b (k,)) arrays. The slacks
+    constraints and the box, from ``start`` (a point that meets them); None when it does not settle
+    (PIQP decides then). ``soft``: (a (k,), c (k,), b (k,)) arrays; ``hard``: (a, c, b, box), box
+    ((lo0, hi0), (lo1, hi1)). The slacks
     are ``max(0, -(a u + b))`` of the soft rows."""
     S0, S1, SB = soft
     u0, u1 = start
@@ -214,7 +229,13 @@ def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
     y1 = (p1 - l10 * y0) / l11
     # a v = a L^{-T} y = (L^{-1} a) y, scaled to a unit normal (the residual a distance in y:
     # L^{-1} shrinks, so the tolerance is at least as tight as in v for |a| <= 1)
-    H0, H1, HB = hard
+    H0, H1, HB, box = hard
+    extra = []
+    for a, c, b in box_constraints(box):  # the box transformed in floats, as the rows below
+        e0 = a / l00
+        e1 = (c - l10 * e0) / l11
+        n = math.hypot(e0, e1)
+        extra.append((e0 / n, e1 / n, b / n))
     t0 = H0 / l00
     t1 = (H1 - l10 * t0) / l11
     n = np.hypot(t0, t1)
@@ -223,7 +244,7 @@ def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
         if (HB[zero] < floor).any():
             return None
         t0, t1, HB, n = t0[~zero], t1[~zero], HB[~zero], n[~zero]
-    y = _dual_active_set_arrays(y0, y1, t0 / n, t1 / n, HB / n, floor)
+    y = _dual_active_set_arrays(y0, y1, t0 / n, t1 / n, HB / n, floor, extra)
     if y is None or y is INFEASIBLE:
         return None
     v1 = y[1] / l11

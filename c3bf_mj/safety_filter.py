@@ -28,7 +28,7 @@ import piqp
 
 from c3bf_mj.barriers import Rows
 from c3bf_mj.errors import StateError
-from c3bf_mj.qp2 import _BOX0, _BOX1, INFEASIBLE, box_constraints, hard_optimum, hard_optimum_arrays, soft_optimum
+from c3bf_mj.qp2 import INFEASIBLE, box_constraints, hard_optimum, hard_optimum_arrays, soft_optimum
 from c3bf_mj.qp_polish import polish
 from c3bf_mj.status import Status
 
@@ -291,9 +291,8 @@ class SafetyFilter:
             A0, A1, B = rows.lg[:, 0], rows.lg[:, 1], rows.offset
             (lo0, hi0), (lo1, hi1) = self._box
             held = ~soft
-            hard = (np.concatenate([A0[held], _BOX0]), np.concatenate([A1[held], _BOX1]),
-                    np.concatenate([B[held], (-lo0, -lo1, hi0, hi1)]))
-            floor = -1e-9 * (1.0 + float(np.abs(hard[2]).max()))
+            hard = (A0[held], A1[held], B[held], self._box)
+            floor = -1e-9 * (1.0 + max(float(np.abs(hard[2]).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
             u = soft_optimum(float(u_ref[0]), float(u_ref[1]), (A0[soft], A1[soft], B[soft]), hard,
                              self.slack_weight, (float(point[0]), float(point[1])), floor)
             if u is not None:

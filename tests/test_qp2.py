@@ -79,11 +79,10 @@ def _brute_force(lo, hi, r, S, sb, H, hb):
 
 def _solve(lo, hi, r, S, sb, H, hb):
     box = list(zip(lo.tolist(), hi.tolist()))
-    hard = (np.concatenate([H[:, 0], [1.0, 0.0, -1.0, 0.0]]), np.concatenate([H[:, 1], [0.0, 1.0, 0.0, -1.0]]),
-            np.concatenate([hb, -lo, hi]))
+    hard = (H[:, 0], H[:, 1], hb, box)
     start = hard_optimum(float(r[0]), float(r[1]), H.tolist(), hb.tolist(), box)
     assert start is not None and start is not INFEASIBLE
-    floor = -1e-9 * (1.0 + np.abs(hard[2]).max())
+    floor = -1e-9 * (1.0 + max(np.abs(hb).max(initial=0.0), np.abs(lo).max(), np.abs(hi).max()))
     u = soft_optimum(float(r[0]), float(r[1]), (S[:, 0], S[:, 1], sb), hard, W, start, floor)
     assert u is not None
     return np.array(u)
