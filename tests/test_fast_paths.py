@@ -93,6 +93,28 @@ def test_scalar_rows_equal_value_and_gradient_rows(robot):
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
+def test_many_obstacle_scalar_terms_on_arrays_equal_the_float_loop(robot, monkeypatch):
+    """Past CollisionCone.MANY obstacles the cone's scalar terms run on arrays: the same floats
+    as the loop (bit for bit), for all obstacles and for a subset."""
+    spec = load_robot(robot)
+    model = spec.control_model(heading=0.4)
+    rng = np.random.default_rng(7)
+    cone = CollisionCone(spec.robot_radius, 0.05, 1.0, inside="brake")
+    inside_seen = 0
+    for _ in range(30):
+        x, obs = random_state(model, rng), _obstacles(rng, 40)
+        kin = model.kinematics(x)
+        index = sorted(rng.choice(40, 25, replace=False).tolist())
+        fast = cone.scalar_terms(model, kin, obs), cone.scalar_terms(model, kin, obs, index)
+        monkeypatch.setattr(CollisionCone, "MANY", 10**9)
+        loop = cone.scalar_terms(model, kin, obs), cone.scalar_terms(model, kin, obs, index)
+        monkeypatch.undo()
+        assert fast == loop
+        inside_seen += any(t[3] for t in loop[0])
+    assert inside_seen > 0  # the inside branch was exercised
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
 def test_speed_limit_scalar_rows_equal_rows(robot):
     spec = load_robot(robot)
     model = spec.control_model()

@@ -139,6 +139,9 @@ class CollisionCone(Barrier):
         P = [(sum(map(mul, Jp0, col)), sum(map(mul, Jp1, col)), sum(map(mul, Jv0, col)), sum(map(mul, Jv1, col)))
              for col in (f, *g)]
         (pf0, pf1, vf0, vf1), G = P[0], P[1:]
+        count = obstacles.count if index is None else len(index)
+        if count > self.MANY:
+            return self._scalar_terms_arrays(kin, obstacles, index, (pf0, pf1, vf0, vf1), G)
         out = []
         for i in range(len(C)) if index is None else index:
             (cx, cy), (dx, dy), (ax, ay) = C[i], CD[i], CDD[i]
@@ -155,6 +158,32 @@ class CollisionCone(Barrier):
             lf = -(dp0 * pf0 + dp1 * pf1) - (dv0 * vf0 + dv1 * vf1) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
             out.append((h, lf, tuple(-(dp0 * a + dp1 * b) - (dv0 * c + dv1 * d) for a, b, c, d in G), inside))
         return out
+
+    #: past this many obstacles ``scalar_terms`` runs on arrays (the same operations in the same
+    #: order, elementwise: the same floats)
+    MANY = 16
+
+    def _scalar_terms_arrays(self, kin, obstacles, index, pf, G):
+        """``scalar_terms``' loop over obstacles as numpy elementwise operations."""
+        (px, py), (vx, vy) = kin.p, kin.v
+        pf0, pf1, vf0, vf1 = pf
+        ie2, ve2 = self.inside_eps**2, self.velocity_eps**2
+        pick = slice(None) if index is None else np.asarray(index, dtype=int)
+        c, cd, cdd, rad = obstacles.c[pick], obstacles.cd[pick], obstacles.cdd[pick], obstacles.radius[pick]
+        cx, cy, dx, dy, ax, ay = c[:, 0], c[:, 1], cd[:, 0], cd[:, 1], cdd[:, 0], cdd[:, 1]
+        p0, p1, v0, v1 = cx - px, cy - py, dx - vx, dy - vy
+        r = rad + self.robot_radius + self.margin
+        s2 = p0 * p0 + p1 * p1 - r * r
+        inside = s2 < ie2
+        root = np.sqrt(np.where(inside, ie2, s2))
+        nv = np.sqrt(v0 * v0 + v1 * v1 + ve2)
+        h = p0 * v0 + p1 * v1 + nv * root
+        k = np.where(inside, 0.0, nv / root)
+        q = root / nv
+        dp0, dp1, dv0, dv1 = v0 + k * p0, v1 + k * p1, p0 + q * v0, p1 + q * v1
+        lf = -(dp0 * pf0 + dp1 * pf1) - (dv0 * vf0 + dv1 * vf1) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
+        lg = [(-(dp0 * a + dp1 * b) - (dv0 * cc + dv1 * d)).tolist() for a, b, cc, d in G]
+        return list(zip(h.tolist(), lf.tolist(), zip(*lg), inside.tolist()))
 
     def scalar_rows(self, model, kin, obstacles, terms, index):
         rows = super().scalar_rows(model, kin, obstacles, terms, index)
