@@ -1,20 +1,21 @@
-"""The CBF-QP safety filter (`eqn: CBF QP`) solved with PIQP.
+"""The CBF-QP safety filter (`eqn: CBF QP`), solved exactly for two inputs or with PIQP.
 
 ``u* = argmin |u - u_ref|^2  s.t.  lg @ u + b >= 0 (every row),  u_min <= u <= u_max``.
 
 - When every row holds at ``clip(u_ref)`` that point is the optimum and is
   returned as it is, without solving (the paper's psi >= 0 case).
-- Otherwise PIQP's dense solver (one object, set up once, rows padded to a fixed
-  count with ``0 u >= -1``) solves it; the solution is polished on the active set
-  PIQP reports, which makes it exact to ~1e-12 instead of PIQP's ~1e-6.
-- ``solver="exact2"`` (two inputs only): the optimum is found exactly, without
-  PIQP, by a dual active-set method (add the most violated constraint, solve the
-  QP of the at most three constraints held by enumeration, repeat); when that
-  does not settle (infeasible, or degenerate beyond tolerance) PIQP decides as
-  above, the slack stages included (so infeasible ticks are PIQP's either way).
-- When the rows and bounds conflict (PIQP reports primal infeasibility) the
-  policy ``slack`` solves ``min |u - u_ref|^2 + w |s|^2, lg u + b + s >= 0, s >= 0``
-  and reports max(s); ``brake`` returns the caller's braking input instead.
+- ``solver="piqp"``: PIQP's dense solver (one object per padded size, rows padded
+  with ``0 u >= -1``); the solution is polished on the active set PIQP reports
+  (:func:`~c3bf_mj.qp_polish.polish`), exact to ~1e-12 instead of PIQP's ~1e-6.
+- ``solver="exact2"`` (two inputs only): :func:`~c3bf_mj.qp2.hard_optimum`, a dual
+  active-set method in floats, with a Farkas certificate when the rows conflict.
+  With more than ``SMALL`` rows (``max_rows``) the slack stages, and the hard QPs
+  around them, are exact as well (:func:`~c3bf_mj.qp2.soft_optimum`); up to
+  ``SMALL`` (every shipped scene) they stay PIQP's, which the golden runs hold.
+  Wherever the exact method does not settle, PIQP decides as above.
+- When the rows and bounds conflict the policy ``slack`` solves
+  ``min |u - u_ref|^2 + w |s|^2, lg u + b + s >= 0, s >= 0`` level by level and
+  reports max(s); ``brake`` returns the caller's braking input instead.
 """
 
 from __future__ import annotations
@@ -62,7 +63,8 @@ class SafetyFilter:
 
     ``max_rows`` is the most rows one tick can bring; ``slack_weight`` the
     penalty w on the squared slack (policy ``slack``); ``solver`` ``piqp`` or
-    ``exact2`` (two inputs: the exact active-set enumeration, PIQP as fallback).
+    ``exact2`` (two inputs: the exact QP, and past SMALL rows the exact slack stages; PIQP
+    where they do not settle).
     """
 
     def __init__(
