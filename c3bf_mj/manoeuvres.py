@@ -23,6 +23,7 @@ from c3bf_mj.robots import RobotSpec
 
 NAMES = ("brake", "brake_left", "brake_right", "swerve_left", "swerve_right")
 REST = 1e-3  # m/s (and rad/s): at rest
+FIRST_WINDOW = 8  # control periods: the first window of ``stays_clear``'s rollout
 
 
 def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) -> np.ndarray:
@@ -70,13 +71,22 @@ def stays_clear(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
                 t_end: float, dt: float, clear: float = 0.0, exact=None) -> bool:
     """Whether manoeuvre ``name`` from state x (n,) at t (s) keeps the clearance to every
     obstacle of ``field`` above ``clear`` (m) until t_end (s). ``exact(x, t)`` -> (k,), if
-    given, decides the steps where the bounding circles do not clear."""
-    X, ts = rollout(model, spec.speed_limits(), name, x, t, t_end, dt, field.moving_until())
-    if X.shape[0] == 0 or len(field) == 0:
+    given, decides the steps where the bounding circles do not clear. The rollout goes in
+    windows of doubling length (``FIRST_WINDOW`` steps first) and stops at the first window
+    with a step that does not clear: the same steps and the same answer as one rollout to t_end."""
+    if len(field) == 0:
         return True
-    centres = np.stack([field.states(tk).c for tk in ts])
-    d = footprint_clearance(spec, model, X, centres, field.radius)
-    bad = np.flatnonzero(d.min(axis=1) <= clear)
-    if exact is None:
-        return bad.size == 0
-    return all(exact(X[i], ts[i]).min() > clear for i in bad)
+    limits, still_after, steps = spec.speed_limits(), field.moving_until(), FIRST_WINDOW
+    while t < t_end - 1e-9:
+        X, ts = rollout(model, limits, name, x, t, min(t + steps * dt, t_end), dt, still_after)
+        if X.shape[0] == 0:
+            return True
+        centres = np.stack([field.states(tk).c for tk in ts])
+        d = footprint_clearance(spec, model, X, centres, field.radius)
+        bad = np.flatnonzero(d.min(axis=1) <= clear)
+        if bad.size and (exact is None or not all(exact(X[i], ts[i]).min() > clear for i in bad)):
+            return False
+        x, t, steps = X[-1], float(ts[-1]), 2 * steps
+        if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
+            return True  # at rest: where ``rollout`` itself stops
+    return True
