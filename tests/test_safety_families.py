@@ -28,26 +28,34 @@ KNOWN_GAPS = {
 
 
 def _cases():
+    """One case per generated scene (plant, robot, family, index in the family), so the scenes spread
+    over test workers; the scene list does not depend on the plant."""
     for plant in ("kinematic", "mujoco"):
         for robot in ROBOTS:
             for family in FAMILIES:
-                yield pytest.param(robot, plant, family, id=f"{plant}-{robot}-{family}")
+                for index, fs in enumerate(all_scenes(robot, "kinematic", "braking", (family,))):
+                    yield pytest.param(robot, plant, family, index, fs.label, id=f"{plant}-{fs.label}")
 
 
-@pytest.mark.parametrize("robot,plant,family", list(_cases()))
-def test_no_avoidable_contact_in_generated_families(robot, plant, family):
-    avoidable = []
-    for fs in all_scenes(robot, plant, "braking", (family,)):
-        s = run(fs.scenario).summary
-        assert s["complete"]
-        if s["contacts"]:
-            assert s["contact_avoidable"] in (True, False) and s["first_contact"]["obstacle"]
-            if s["contact_avoidable"]:
-                avoidable.append((fs.label, s["min_clearance"], s["first_contact"]))
-        else:
-            assert s["contact_avoidable"] is None and s["first_contact"] is None
-    unexpected = [a for a in avoidable if (plant, a[0]) not in KNOWN_GAPS]
-    assert not unexpected, f"avoidable contacts: {unexpected}"
+CASES = list(_cases())
+
+
+def test_every_known_gap_is_a_generated_scene():
+    assert set(KNOWN_GAPS) <= {(c.values[1], c.values[4]) for c in CASES}
+
+
+@pytest.mark.parametrize("robot,plant,family,index,label", CASES)
+def test_no_avoidable_contact_in_generated_families(robot, plant, family, index, label):
+    fs = all_scenes(robot, plant, "braking", (family,))[index]
+    assert fs.label == label and fs.scenario.plant == plant
+    s = run(fs.scenario).summary
+    assert s["complete"]
+    if s["contacts"]:
+        assert s["contact_avoidable"] in (True, False) and s["first_contact"]["obstacle"]
+        if s["contact_avoidable"]:
+            assert (plant, label) in KNOWN_GAPS, f"avoidable contact: {label} {s['min_clearance']} {s['first_contact']}"
+    else:
+        assert s["contact_avoidable"] is None and s["first_contact"] is None
 
 
 @pytest.mark.parametrize("plant", ["kinematic", "mujoco"])
