@@ -325,7 +325,11 @@ def test_recordings_are_kept_only_for_c3bf_runs_that_failed(tmp_path, capsys):
     assert (tmp_path / "rec_mc" / "recordings" / kept[0]).stat().st_size > 1000
 
 
-def test_unreachable_scheduler_exits_2(tmp_path, capsys):
+def test_unreachable_scheduler_exits_2(tmp_path, capsys, monkeypatch):
+    import distributed
+
+    real = distributed.Client  # the sweep's 10 s connect timeout cut to 1 s: the same refusal, sooner
+    monkeypatch.setattr(distributed, "Client", lambda *a, **k: real(*a, **{**k, "timeout": "1s"}))
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]  # closed again: nothing listens there
