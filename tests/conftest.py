@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -13,6 +14,15 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 ROOT = Path(__file__).resolve().parent.parent
 #: every shipped scene: scenarios/*.yaml and the hardware-scale scenes of scenarios/hardware/
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted((ROOT / "scenarios" / "hardware").glob("*.yaml"))
+
+
+#: modules whose tests take longest, run first so that test workers finish together
+SLOW_FIRST = ("test_safety_families.py", "test_table.py", "test_sweep.py", "test_behaviours.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(SLOW_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the file order otherwise
 
 
 def scenario_params():
@@ -29,3 +39,29 @@ def random_state(model, rng):
     if isinstance(model, Bicycle):
         return np.array([*pos, rng.uniform(-np.pi, np.pi), rng.uniform(-1.5, 1.5)])
     return np.array([*pos, *rng.uniform(-1.5, 1.5, 2)])
+
+
+#: scenario (every field, as JSON) -> RunResult: runs shared by the tests that ask for the same scene
+_RUNS: dict = {}
+
+
+@contextlib.contextmanager
+def shared_runs():
+    """Within the block, ``c3bf_mj.runner.run(scn)`` (no sink) returns the result of the first run
+    of an equal scenario in this test process: a run is a function of its scenario (seeded noise),
+    so a test that repeats another's scene reads the same result instead of simulating it again."""
+    import c3bf_mj.runner as runner
+
+    real = runner.run
+
+    def run(scn, sink=None, *args, **kwargs):
+        if sink is not None or args or kwargs:
+            return real(scn, sink, *args, **kwargs)
+        key = scn.model_dump_json()
+        if key not in _RUNS:
+            _RUNS[key] = real(scn)
+        return _RUNS[key]
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(runner, "run", run)
+        yield

@@ -27,6 +27,17 @@ from c3bf_mj.status import Status
 from c3bf_mj.table import FILTER_NAME, FILTERS, OBSTACLES, ROBOT_MODEL, ROBOTS, explain, markdown, run_cell, scenes
 from c3bf_mj.table_measure import Cell, SceneMetrics
 from c3bf_mj.verdicts import PAPER_TABLE_I, Agrees, Measured, Qualifier, Validity, Verdict, agreement
+from conftest import shared_runs
+
+#: on one test worker, sharing their runs: the quick table's C3BF and UGV-ellipse scenes (and the
+#: unobstructed runs) are scenes of the cells measured below
+pytestmark = pytest.mark.xdist_group("table")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _shared_runs():
+    with shared_runs():
+        yield
 
 #: the paper's Table I (`table: types of CBFs`), transcribed from its LaTeX source, not from the code:
 #: (CBF, vehicle model) -> (static obstacle, moving obstacle); $\mathcal{D}$, $\mathcal{C}$ written D, C
