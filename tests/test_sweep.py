@@ -117,24 +117,33 @@ def _stop(procs):
             p.kill()
 
 
-def test_identical_runs_csv_on_one_worker_local_pool_and_dask_scheduler(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def one_worker_sweep(tmp_path_factory):
+    """The small sweep on one worker: (its spec, the out folder); read by two tests."""
+    tmp_path = tmp_path_factory.mktemp("small_mc")
     spec = _spec(tmp_path)
     assert main(["sweep", str(spec), "--out", str(tmp_path / "one"), "--no-progress"]) == 0
+    return spec, tmp_path / "one"
+
+
+@pytest.mark.xdist_group("one_worker_sweep")
+def test_identical_runs_csv_on_one_worker_local_pool_and_dask_scheduler(one_worker_sweep, tmp_path):
+    spec, one = one_worker_sweep
     assert main(["sweep", str(spec), "--workers", "2", "--out", str(tmp_path / "two"), "--no-progress"]) == 0
     addr, procs = _start_cluster(tmp_path)
     try:
         assert main(["sweep", str(spec), "--scheduler", addr, "--out", str(tmp_path / "dask"), "--no-progress"]) == 0
     finally:
         _stop(procs)
-    ref = (tmp_path / "one" / "small_mc" / "runs.csv").read_bytes()
-    assert len(_rows(tmp_path / "one" / "small_mc")) == 16
+    ref = (one / "small_mc" / "runs.csv").read_bytes()
+    assert len(_rows(one / "small_mc")) == 16
     assert (tmp_path / "two" / "small_mc" / "runs.csv").read_bytes() == ref
     assert (tmp_path / "dask" / "small_mc" / "runs.csv").read_bytes() == ref
-    rows = _rows(tmp_path / "one" / "small_mc")
+    rows = _rows(one / "small_mc")
     assert all(r["status"] == "ok" for r in rows)
     assert any(int(r["contacts"]) > 0 for r in rows if r["filter"] == "none"), "filter none must be able to fail"
     assert all(int(r["contacts"]) == 0 for r in rows if r["filter"] == "c3bf")
-    assert (tmp_path / "one" / "sweeps.md").read_text().count("small_mc") == 2
+    assert (one / "sweeps.md").read_text().count("small_mc") == 2
 
 
 def test_a_killed_worker_loses_no_other_run(tmp_path):
@@ -201,10 +210,9 @@ def test_a_run_that_raises_is_reported_and_the_rest_complete(tmp_path, capsys, m
     assert "failed [1, 3, 5]" in capsys.readouterr().out
 
 
-def test_aggregates_from_runs_csv_agree_with_aggregate_json(tmp_path):
-    spec = _spec(tmp_path)
-    assert main(["sweep", str(spec), "--out", str(tmp_path), "--no-progress"]) == 0
-    folder = tmp_path / "small_mc"
+@pytest.mark.xdist_group("one_worker_sweep")
+def test_aggregates_from_runs_csv_agree_with_aggregate_json(one_worker_sweep):
+    folder = one_worker_sweep[1] / "small_mc"
     agg = json.loads((folder / "aggregate.json").read_text())
     again = aggregate_rows(_rows(folder))
     for f, e in again["filters"].items():
