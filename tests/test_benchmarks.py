@@ -24,8 +24,13 @@ def _load(name: str):
     return module
 
 
-def test_mujoco_loop_measures_both_rates():
-    loop, physics, res, steps = _load("mujoco_loop").measure(str(ROOT / "scenarios" / "unicycle_overtaking.yaml"), 1)
+def test_mujoco_loop_measures_both_rates(tmp_path):
+    import yaml
+
+    scene = yaml.safe_load((ROOT / "scenarios" / "unicycle_overtaking.yaml").read_text())
+    scene["duration"] = 4.0  # the script runs a scene three times: 4 s of it exercise every step of it
+    (tmp_path / "scene.yaml").write_text(yaml.safe_dump(scene))
+    loop, physics, res, steps = _load("mujoco_loop").measure(str(tmp_path / "scene.yaml"), 1)
     assert loop > 0 and physics > 0 and steps > 0 and res.summary["complete"]
 
 
