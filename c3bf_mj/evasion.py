@@ -21,12 +21,14 @@ import numpy as np
 
 from c3bf_mj.barriers import ObstacleStates
 from c3bf_mj.dynamics import ControlModel
-from c3bf_mj.manoeuvres import REST, manoeuvre_input, stays_clear
+from c3bf_mj.manoeuvres import NAMES, REST, clear_until, footprint_clearance, manoeuvre_input, stays_clear
 from c3bf_mj.obstacles import ConstantVelocity, Obstacle, ObstacleField
 from c3bf_mj.oracle import CLEAR
 from c3bf_mj.robots import RobotSpec
 
 EXTRA_S = 1.0  # s of rollout after the time braking to rest takes
+MAX_GUARD_S = 4.0  # s: the guard's longest rollout (until the engaged obstacles have passed)
+RETRY_S = 0.1  # s: after no manoeuvre verified, the guard tries again this much later
 
 
 class Evasion:
@@ -37,9 +39,14 @@ class Evasion:
         self.spec, self.model, self.field = spec, model, field
         self.margin, self.dt = float(margin), float(dt)
         self.limits = spec.speed_limits()
+        fp = spec.footprint
+        self.reach = float(np.linalg.norm(fp.vertices, axis=1).max() + fp.radius)  # m, pose to farthest footprint point
         self.side: str | None = None  # the turn chosen, once one was
         self.last: str | None = None  # the manoeuvre applied last (tried first)
         self.hopeless = False  # nothing cleared: no more rollouts until the backup holds again
+        self.plan: str | None = None  # the manoeuvre that verified the last input (guard)
+        self.retry_at = -np.inf  # s: the guard's next try after nothing verified
+        self._swerve_horizon = 0.0  # s: a swerve's rollout on this tick
 
     def reset(self) -> None:
         """The backup holds again: the next evasion starts afresh."""
@@ -47,19 +54,17 @@ class Evasion:
         self.hopeless = False
 
     def __call__(self, x_hat: np.ndarray, t: float, obs: ObstacleStates, sensed: np.ndarray) -> tuple[np.ndarray, str] | None:
-        """The manoeuvre's input (m,) and name, or None when no manoeuvre stays clear."""
-        picked = [o for o, s in zip(self.field.obstacles, sensed) if s]
-        if not picked or self.hopeless:
+        """The manoeuvre's input (m,) and name, or None when no manoeuvre stays clear; ``obs``: every
+        obstacle's state (k), ``sensed`` (k,) bool."""
+        if not sensed.any() or self.hopeless:
             return self._keep_turning(x_hat)
-        now = ObstacleField([
-            Obstacle(o.name, o.shape, ConstantVelocity(tuple(c - cd * t), tuple(cd)), float(yaw))
-            for o, c, cd, yaw in zip(picked, obs.c, obs.cd, obs.yaw)
-        ])
+        now = self._extrapolated(obs, sensed, t)
         speed = float(np.linalg.norm(self.model.translational_velocity(x_hat)[0]))
         if speed < REST and not now.moving.any():
             return None  # at rest among still obstacles: braking has done all it can
         t_end = t + speed / self.model.braking_deceleration + EXTRA_S
-        nearest = np.argmin(np.linalg.norm(obs.c - np.array(self.model.pose(x_hat)[:2]), axis=1) - obs.radius)
+        gaps = np.linalg.norm(obs.c - np.array(self.model.pose(x_hat)[:2]), axis=1) - obs.radius
+        nearest = np.argmin(np.where(sensed, gaps, np.inf))
         side = self.side or self._away(x_hat, obs.c[nearest])
         turn = side.split("_")[1]  # left | right
         other = "right" if turn == "left" else "left"
@@ -75,6 +80,92 @@ class Evasion:
                     return manoeuvre_input(self.model, name, x_hat, self.dt), name
         self.hopeless = True
         return self._keep_turning(x_hat)
+
+    def guard(self, x_hat: np.ndarray, t: float, u: np.ndarray, obs: ObstacleStates, sensed: np.ndarray,
+              engaged: np.ndarray) -> tuple[np.ndarray, str] | None:
+        """None to keep the filter's input u (m,), else the replacement input and its manoeuvre's
+        name. ``engaged`` (k,) bool: obstacles whose cone the robot's velocity is in (h < 0), or
+        all when the QP could not meet its rows; only these wake the guard."""
+        speeds = np.hypot(obs.cd[:, 0], obs.cd[:, 1])
+        live = sensed & (speeds > 0.0)
+        if not (live & engaged).any():
+            self.plan = None
+            return None
+        speed = float(np.linalg.norm(self.model.translational_velocity(x_hat)[0]))
+        p = np.array(self.model.pose(x_hat)[:2])
+        rel = obs.c - p
+        gap = np.linalg.norm(rel, axis=1) - obs.radius - self.reach
+        # until the robot could stop (braking plans are then checked at rest for good), and for a
+        # swerve until each engaged obstacle has passed the robot's position
+        passed = (np.maximum(-np.einsum("ki,ki->k", rel, obs.cd), 0.0) + (obs.radius + self.reach) * speeds)
+        passed = np.where(live & engaged, passed / np.maximum(speeds, 1e-9) ** 2, 0.0)
+        horizon = speed / self.model.braking_deceleration + EXTRA_S
+        self._swerve_horizon = min(max(horizon, float(passed.max())), MAX_GUARD_S)
+        closing = speed + speeds + self.model.braking_deceleration * self.dt
+        if np.all(gap[live] > closing[live] * (horizon + 2.0 * self.dt)):
+            self.plan = None  # no moving obstacle can reach the robot within the horizon
+            return None
+        if t < self.retry_at:  # nothing verified a moment ago: follow the plan (if any) until then
+            return self._follow(x_hat)
+        now = self._extrapolated(obs, sensed, t)
+        clear = max(0.5 * self.margin, CLEAR)
+        x1 = self._step(x_hat, u)
+        t1 = t + self.dt
+        order = [self.plan] if self.plan else []
+        order += [n for n in NAMES if n not in order]
+        if footprint_clearance(self.spec, self.model, x1[None], now.states(t1).c[None], now.radius).min() > clear:
+            for name in order:
+                if self._verified(now, name, x1, t1, horizon, clear):
+                    self.plan = name
+                    return None
+        for name in order:
+            if self._verified(now, name, x_hat, t, horizon, clear):
+                self.plan = name
+                return manoeuvre_input(self.model, name, x_hat, self.dt), name
+        self.retry_at = t + RETRY_S
+        return self._follow(x_hat)
+
+    def _follow(self, x_hat: np.ndarray) -> tuple[np.ndarray, str] | None:
+        """Nothing verified: a braking plan verified before (at rest for good, so still clear while
+        the obstacles keep their velocities) goes on; a swerve (verified for a horizon only) does not."""
+        if self.plan is None or self.plan.startswith("swerve"):
+            self.plan = None
+            return None
+        return manoeuvre_input(self.model, self.plan, x_hat, self.dt), self.plan
+
+    def _verified(self, now: ObstacleField, name: str, x: np.ndarray, t: float, horizon: float, clear: float) -> bool:
+        """Manoeuvre ``name`` from (x, t) stays clear of ``now``: a swerve for its horizon, a braking
+        manoeuvre until rest and then for good (no moving obstacle's line comes within reach of
+        the robot at rest)."""
+        if name.startswith("swerve"):
+            return stays_clear(self.spec, self.model, now, name, x, t, t + self._swerve_horizon, self.dt, clear)
+        end = clear_until(self.spec, self.model, now, name, x, t, t + horizon, self.dt, clear)
+        if end is None:
+            return False
+        x_f, t_f = end
+        states = now.states(t_f)
+        moving = np.hypot(states.cd[:, 0], states.cd[:, 1]) > 0.0
+        if not moving.any():
+            return True
+        rel = states.c[moving] - np.array(self.model.pose(x_f)[:2])
+        v = states.cd[moving]
+        s = np.maximum(-np.einsum("ki,ki->k", rel, v) / np.einsum("ki,ki->k", v, v), 0.0)  # closest approach, s after t_f
+        gap = np.linalg.norm(rel + s[:, None] * v, axis=1) - states.radius[moving] - self.reach
+        return bool(np.all(gap > clear))
+
+    def _extrapolated(self, obs: ObstacleStates, sensed: np.ndarray, t: float) -> ObstacleField:
+        """The sensed obstacles moving on at their present velocity."""
+        return ObstacleField([
+            Obstacle(o.name, o.shape, ConstantVelocity(tuple(c - cd * t), tuple(cd)), float(yaw))
+            for o, s, c, cd, yaw in zip(self.field.obstacles, sensed, obs.c, obs.cd, obs.yaw) if s
+        ])
+
+    def _step(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """One control period of u from x on the control model, speed limits applied."""
+        x = self.model.step(np.array(x, dtype=float), u, self.dt)
+        for idx, (lo, hi) in self.limits.items():
+            x[idx] = min(max(x[idx], lo), hi)
+        return x
 
     def _keep_turning(self, x_hat):
         if self.side is not None:

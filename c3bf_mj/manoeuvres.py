@@ -23,7 +23,7 @@ from c3bf_mj.robots import RobotSpec
 
 NAMES = ("brake", "brake_left", "brake_right", "swerve_left", "swerve_right")
 REST = 1e-3  # m/s (and rad/s): at rest
-CHUNK = 25  # steps rolled out between clearance checks (a manoeuvre that fails stops early)
+FIRST_WINDOW = 8  # control periods: the first window of ``stays_clear``'s rollout
 
 
 def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) -> np.ndarray:
@@ -35,10 +35,9 @@ def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) ->
 
 
 def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: float, t_end: float, dt: float,
-            still_after: float, chunk: int = 0):
-    """Yields the states (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start,
-    until t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s):
-    in one piece, or ``chunk`` steps at a time if ``chunk`` > 0 (so a caller can stop early)."""
+            still_after: float) -> tuple[np.ndarray, np.ndarray]:
+    """States (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start, until
+    t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s)."""
     x = tuple(np.asarray(x, dtype=float).tolist())  # floats: ``step_scalar`` gives ``step``'s numbers, far cheaper
     xs, ts = [], []
     while t < t_end - 1e-9:
@@ -51,11 +50,7 @@ def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: floa
         ts.append(t)
         if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
             break
-        if chunk and len(xs) == chunk:
-            yield np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
-            xs, ts = [], []
-    if xs or not chunk:
-        yield np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
+    return np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
 
 
 def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, centres: np.ndarray,
@@ -77,15 +72,30 @@ def stays_clear(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
                 t_end: float, dt: float, clear: float = 0.0, exact=None) -> bool:
     """Whether manoeuvre ``name`` from state x (n,) at t (s) keeps the clearance to every
     obstacle of ``field`` above ``clear`` (m) until t_end (s). ``exact(x, t)`` -> (k,), if
-    given, decides the steps where the bounding circles do not clear."""
+    given, decides the steps where the bounding circles do not clear (``clear_until``)."""
+    return clear_until(spec, model, field, name, x, t, t_end, dt, clear, exact) is not None
+
+
+def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name: str, x: np.ndarray, t: float,
+                t_end: float, dt: float, clear: float = 0.0, exact=None) -> tuple[np.ndarray, float] | None:
+    """``stays_clear``'s rollout: the last state (n,) and its time (s) if the manoeuvre stays
+    clear, else None. The rollout goes in windows of doubling length (``FIRST_WINDOW`` steps
+    first) and stops at the first window with a step that does not clear: the same steps and
+    the same answer as one rollout to t_end."""
+    x = np.asarray(x, dtype=float)
     if len(field) == 0:
-        return True
-    for X, ts in rollout(model, spec.speed_limits(), name, x, t, t_end, dt, field.moving_until(), CHUNK):
+        return x, t
+    limits, still_after, steps = spec.speed_limits(), field.moving_until(), FIRST_WINDOW
+    while t < t_end - 1e-9:
+        X, ts = rollout(model, limits, name, x, t, min(t + steps * dt, t_end), dt, still_after)
+        if X.shape[0] == 0:
+            return x, t
         centres = np.stack([field.states(tk).c for tk in ts])
         d = footprint_clearance(spec, model, X, centres, field.radius)
         bad = np.flatnonzero(d.min(axis=1) <= clear)
-        if exact is None and bad.size:
-            return False
-        if exact is not None and not all(exact(X[i], ts[i]).min() > clear for i in bad):
-            return False
-    return True
+        if bad.size and (exact is None or not all(exact(X[i], ts[i]).min() > clear for i in bad)):
+            return None
+        x, t, steps = X[-1], float(ts[-1]), 2 * steps
+        if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
+            return x, t  # at rest: where ``rollout`` itself stops
+    return x, t

@@ -220,6 +220,11 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5, *,
             else:
                 res = _array_tick(tr, i, model, obs, sensed, barrier, backup, speed_rows, qp, evade,
                                   x_hat, u_ref, t, dt, filtered, constant_rows)
+            if evade is not None and res.status != Status.EVASION and k:
+                engaged = np.full(k, True) if res.status.infeasible else tr.h[i] < 0.0
+                move = evade.guard(x_hat, t, res.u, obs, sensed, engaged)
+                if move is not None:
+                    res = replace(res, u=move[0], active=True, status=Status.EVASION)
             tr.filter_us[i] = (time.perf_counter() - t0) * 1e6
             tr.x_hat[i], tr.u_ref[i], tr.u[i], tr.sensed[i] = x_hat, u_ref, res.u, sensed
             tr.active[i], tr.status[i], tr.slack[i] = res.active, res.status, res.slack
@@ -298,7 +303,7 @@ def _array_tick(tr, i, model, obs, sensed, barrier, backup, speed_rows, qp, evad
     stacked = Rows.stack(rows, model.m)
     res = qp.solve(u_ref, stacked, model.brake_input(x_hat, dt))
     if evade is not None and res.active and _backup_broken(stacked, res.u):
-        move = evade(x_hat, t, near, sensed)
+        move = evade(x_hat, t, obs, sensed)
         if move is not None:
             res = replace(res, u=move[0], status=Status.EVASION)
     elif evade is not None:
