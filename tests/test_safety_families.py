@@ -22,13 +22,8 @@ from c3bf_mj.scenario import parse_scenario
 #: swerve) clears this barrel by more than 1 cm on the unicycle model; the MuJoCo UGV, yawing at up
 #: to 1.5 rad/s at 1.5 m/s, slides sideways (0.2-0.3 m/s measured in steady turns at that rate)
 #: and touches it 1.4 mm deep. The unicycle has no lateral velocity, so neither sees the slide.
-#: In seeded traffic the puck brakes in a crosser's path and is struck (kinematic: 0.112 m deep, MuJoCo
-#: 0.019 m); the oracle finds a manoeuvre that clears. The braking backup guarantees the robot's own
-#: stop, not a way out of an obstacle that keeps moving (issue 9 stays open for it).
 KNOWN_GAPS = {
     ("mujoco", "diff_drive_4x4-head_on_scan-clearance1.0-offset0.35"): "skid-steer sideslip in a swerve",
-    ("kinematic", "point_mass-traffic-count8-draw0"): "struck in traffic while braking",
-    ("mujoco", "point_mass-traffic-count8-draw0"): "struck in traffic while braking",
 }
 
 
