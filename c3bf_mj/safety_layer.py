@@ -166,6 +166,11 @@ class SafetyLayer:
             d = self._scalar(self.model, s.kin, s.obs, s.sensed, x_hat, u_ref, t)
         else:
             d = self._array(self.model, s.obs, s.sensed, x_hat, u_ref, t)
+        if self.evade is not None and self.k and d.res.status != Status.EVASION:  # moving obstacles: a verified way out
+            engaged = np.full(self.k, True) if d.res.status.infeasible else np.asarray(d.h) < 0.0
+            move = self.evade.guard(x_hat, t, d.res.u, s.obs, s.sensed, engaged)
+            if move is not None:
+                d = replace(d, res=replace(d.res, u=move[0], active=True, status=Status.EVASION))
         filter_us = (time.perf_counter() - t0) * 1e6
         h_true = d.h
         if self.estimated and self.k and s.sensed.any():  # the barrier on the truth, for the summary
@@ -279,7 +284,7 @@ class SafetyLayer:
             limits_hold = bool(np.all(parts[0].slack_at(u0) >= 0.0)
                                and np.all(u0 @ self.fixed.lg.T + self.fixed.offset >= -BINDING))
         if self.evade is not None and res.active and _backup_broken(stacked, res.u):
-            move = self.evade(x_hat, t, near, sensed)
+            move = self.evade(x_hat, t, obs, sensed)
             if move is not None:
                 res = replace(res, u=move[0], status=Status.EVASION)
         elif self.evade is not None:
