@@ -175,7 +175,7 @@ class FilterSpec(Section):
     #: m, the unicycle's l: the cone's apex (the paper's body centre) ahead of the drive axle
     #: (`eq:positionvectorunicycle`); default: the model's ``reference_point`` site
     l: Annotated[Positive, _cap(MAX_APEX_OFFSET, "m", "l", symmetric=False)] | None = None
-    #: piqp: PIQP + polish on the active set; exact2: the exact 2-input active-set enumeration (PIQP as fallback)
+    #: piqp: PIQP + polish on the active set; exact2: exact 2-input solvers for the hard QP and, past 16 rows, the slack stages (qp2.py; PIQP as fallback)
     solver: Literal["piqp", "exact2"] = "exact2"
 
 
