@@ -231,7 +231,7 @@ class Mismatch(Section):
     """MuJoCo plant only: the robot model differs from the nominal one; the filter's
     control model and the drives stay nominal. Exactly what each scale changes in
     the compiled MjModel: ``c3bf_mj.plants.mismatch.apply_mismatch``. Which robots
-    each applies to: ``c3bf_mj.plants.mismatch.APPLIES_TO``."""
+    each applies to: their vehicle's ``mismatch_fields`` (``c3bf_mj/vehicles/``)."""
 
     mass_scale: Annotated[Positive, Field(ge=0.1, le=10.0)] = 1.0  # every robot body's mass and inertia
     friction_scale: Annotated[Positive, Field(ge=0.1, le=10.0)] = 1.0  # sliding friction, wheels and floor

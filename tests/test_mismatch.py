@@ -20,11 +20,13 @@ import pytest
 
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.obstacles import ObstacleField
-from c3bf_mj.plants.mismatch import APPLIES_TO, STEERING, WHEELS
+from c3bf_mj.plants.mismatch import FIELDS as MISMATCH_FIELDS
+from c3bf_mj.plants.mismatch import STEERING, WHEELS
 from c3bf_mj.plants.mujoco import MujocoPlant
 from c3bf_mj.plants.world import compose_world
 from c3bf_mj.robots import load_robot
 from c3bf_mj.scenario import Mismatch, Scenario, parse_scenario
+from c3bf_mj.vehicles import VEHICLES
 
 ROBOTS = ("diff_drive_4x4", "ackermann_1_10", "point_mass")
 FIELDS = tuple(Mismatch.model_fields)
@@ -89,8 +91,10 @@ def _model_arrays(m):
 
 
 # -- schema -----------------------------------------------------------------------
-def test_schema_fields_match_the_applicability_table():
-    assert set(FIELDS) == set(APPLIES_TO)
+def test_schema_fields_match_the_plant_fields_and_every_vehicle_lists_known_ones():
+    assert FIELDS == MISMATCH_FIELDS
+    for kind, vehicle in VEHICLES.items():
+        assert vehicle.mismatch_fields and set(vehicle.mismatch_fields) <= set(FIELDS), kind
     assert Scenario.model_fields["mismatch"].default == Mismatch()
     assert Mismatch().is_nominal
     assert list(Scenario.model_fields)[-1] == "mismatch"
@@ -119,16 +123,16 @@ def test_unknown_mismatch_key():
         parse_scenario(_data(mismatch={"mass": 2.0}))
 
 
-@pytest.mark.parametrize("robot, field", [
-    ("point_mass", "wheel_radius_scale"), ("point_mass", "friction_scale"), ("point_mass", "steering_lag_scale"),
-    ("diff_drive_4x4", "steering_lag_scale"),
+@pytest.mark.parametrize("robot, field, robots", [
+    ("point_mass", "wheel_radius_scale", "ackermann_1_10, diff_drive_4x4"),
+    ("point_mass", "friction_scale", "ackermann_1_10, diff_drive_4x4"),
+    ("point_mass", "steering_lag_scale", "ackermann_1_10"), ("diff_drive_4x4", "steering_lag_scale", "ackermann_1_10"),
 ])
-def test_a_field_that_does_not_apply_is_one_line_naming_the_field_and_robots(robot, field):
+def test_a_field_that_does_not_apply_is_one_line_naming_the_field_and_robots(robot, field, robots):
     with pytest.raises(ScenarioError) as e:
         parse_scenario(_data(robot, mismatch={field: 1.2}))
     msg = str(e.value)
     assert "\n" not in msg
-    robots = ", ".join(APPLIES_TO[field])
     assert f"mismatch.{field}: applies to {robots} only, not {robot}" in msg
     parse_scenario(_data(robot, mismatch={field: 1.0}))  # the default is fine anywhere
 
@@ -368,7 +372,7 @@ def test_steering_lag_scale_stretches_the_servo_response(target):
 
 
 @pytest.mark.parametrize("robot, field, value", [
-    (r, f, v) for r in ROBOTS for f in FIELDS if r in APPLIES_TO[f]
+    (r, f, v) for r in ROBOTS for f in FIELDS if f in load_robot(r).vehicle.mismatch_fields
     for v in ({"wheel_radius_scale": (0.6, 1.5), "steering_lag_scale": (0.5, 10.0)}.get(f, (0.1, 10.0)))
 ])
 def test_range_ends_simulate_without_warnings(robot, field, value):

@@ -126,6 +126,7 @@ def _registries(monkeypatch):
 def test_a_new_kind_is_one_class_and_one_folder(tmp_path, _registries):
     class Hovercraft(PointMassVehicle):
         kind = "hovercraft"
+        mismatch_fields = ("mass_scale", "friction_scale")  # its skirt touches the floor
 
     assert register_vehicle(Hovercraft()).kind == "hovercraft"
     with pytest.raises(ModelError, match="already registered as Hovercraft"):
@@ -138,6 +139,15 @@ def test_a_new_kind_is_one_class_and_one_folder(tmp_path, _registries):
     xml.write_text(xml.read_text().replace('data="point_mass"', 'data="hovercraft"'))
     spec = register_robot("hover", folder)  # the kind comes from the MJCF
     assert spec.kind == "hovercraft" and isinstance(spec.vehicle, Hovercraft)
+    # the validator asks the new vehicle what applies to it, and names it among the robots that can
+    mismatched = {"name": "h", "duration": 1.0, "reference": {"type": "velocity_p", "v_des": 0.5},
+                  "mismatch": {"friction_scale": 1.2}}
+    assert parse_scenario({**mismatched, "robot": "hover"}, "<t>").mismatch.friction_scale == 1.2
+    from c3bf_mj.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match=r"mismatch\.friction_scale: applies to ackermann_1_10, diff_drive_4x4, "
+                                            r"hover only, not point_mass"):
+        parse_scenario({**mismatched, "robot": "point_mass"}, "<t>")
     with pytest.raises(ModelError, match="kind 'point_mass' given, but .* declares 'hovercraft'"):
         register_robot("hover2", folder, kind="point_mass")
     xml.write_text(xml.read_text().replace('<text name="c3bf_vehicle" data="hovercraft"/>', ""))

@@ -7,9 +7,10 @@ stay nominal (the plant builds its drive from an untouched copy of the model).
 When every scale is 1.0 the plant does not call it, so the model is the
 compiled one, bit for bit.
 
-Which fields apply to which robot is ``APPLIES_TO``; ``mismatch_problems``
-turns a non-applicable non-default field (and any mismatch on the kinematic
-plant) into a ``path: message`` string for the scenario's cross-field checks.
+Which fields apply to a robot is its vehicle's ``mismatch_fields``
+(``c3bf_mj/vehicles/``); ``mismatch_problems`` turns a non-applicable
+non-default field (and any mismatch on the kinematic plant) into a
+``path: message`` string for the scenario's cross-field checks.
 """
 
 from __future__ import annotations
@@ -18,34 +19,39 @@ import numpy as np
 
 from c3bf_mj.errors import ModelError
 
-#: mismatch field -> the robots it applies to
-APPLIES_TO = {
-    "mass_scale": ("diff_drive_4x4", "ackermann_1_10", "point_mass"),
-    "friction_scale": ("diff_drive_4x4", "ackermann_1_10"),  # the puck never touches the floor
-    "wheel_radius_scale": ("diff_drive_4x4", "ackermann_1_10"),
-    "steering_lag_scale": ("ackermann_1_10",),
-}
+#: every mismatch field (the ``mismatch:`` section's keys); a vehicle lists those that apply to it
+FIELDS = ("mass_scale", "friction_scale", "wheel_radius_scale", "steering_lag_scale")
 WHEELS = ("wheel_fl", "wheel_fr", "wheel_rl", "wheel_rr")
 STEERING = ("steer_fl", "steer_fr")  # position actuators, each on the hinge of the same name
 FLOOR = "floor"
 
 
+def robots_with(field: str) -> tuple[str, ...]:
+    """The robots (shipped, then registered) whose vehicle lists the mismatch ``field``."""
+    from c3bf_mj.robots import load_robot, robot_names
+
+    return tuple(r for r in robot_names() if field in load_robot(r).vehicle.mismatch_fields)
+
+
 def mismatch_problems(mismatch, robot: str, plant: str) -> list[str]:
-    """``mismatch.<field>: ...`` for every non-default field that does not apply here."""
+    """``mismatch.<field>: ...`` for every non-default field that does not apply here (the
+    message names the robots it applies to)."""
+    from c3bf_mj.robots import load_robot
+
     out = []
-    for field, robots in APPLIES_TO.items():
+    for field in FIELDS:
         if getattr(mismatch, field) == 1.0:
             continue
         if plant != "mujoco":
             out.append(f"mismatch.{field}: mismatch applies to the MuJoCo plant only, not plant {plant}")
-        elif robot not in robots:
-            out.append(f"mismatch.{field}: applies to {', '.join(robots)} only, not {robot}")
+        elif field not in load_robot(robot).vehicle.mismatch_fields:
+            out.append(f"mismatch.{field}: applies to {', '.join(robots_with(field))} only, not {robot}")
     return out
 
 
 def is_nominal(mismatch) -> bool:
     """True when every scale is 1.0 (then the model is left untouched)."""
-    return all(getattr(mismatch, f) == 1.0 for f in APPLIES_TO)
+    return all(getattr(mismatch, f) == 1.0 for f in FIELDS)
 
 
 def apply_mismatch(model, spec, mismatch) -> None:

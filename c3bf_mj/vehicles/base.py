@@ -38,7 +38,9 @@ class Vehicle(ABC):
     - ``references``: the ``reference.type`` values it can follow;
     - ``lane_keeping_gains``: the gains of ``lane_keeping`` its steering law uses;
     - ``apex_offset_settable``: ``filter.l`` moves its cone apex along the body axis;
-    - ``has_yaw_rate``: ``initial.omega`` is a state.
+    - ``has_yaw_rate``: ``initial.omega`` is a state;
+    - ``mismatch_fields``: the ``mismatch.*`` scales that apply to its MuJoCo model
+      (``c3bf_mj.plants.mismatch.FIELDS``; what each needs in the MJCF: ``apply_mismatch``).
 
     Rules of the dynamics themselves are capabilities of the control model, not of the vehicle
     (``ControlModel.slip_input``, ``yaw_rate_index``, ``origin_point``, ``velocity_p``).
@@ -49,6 +51,8 @@ class Vehicle(ABC):
     lane_keeping_gains: tuple[str, ...] = ()
     apex_offset_settable: bool = False
     has_yaw_rate: bool = False
+    #: every robot's bodies have a mass; the other scales need wheels on the floor or steering servos
+    mismatch_fields: tuple[str, ...] = ("mass_scale",)
 
     # -- from the MJCF (load_robot) ----------------------------------------------------
     def read_limits(self, model, data, to_body, reference: np.ndarray, input_max: np.ndarray,

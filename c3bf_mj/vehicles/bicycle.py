@@ -15,6 +15,7 @@ class BicycleVehicle(Vehicle):
     kind = "bicycle"
     references = ("velocity_p", "lane_keeping", "stanley")
     lane_keeping_gains = ("k", "k_soft")
+    mismatch_fields = ("mass_scale", "friction_scale", "wheel_radius_scale", "steering_lag_scale")
 
     def read_limits(self, model, data, to_body, reference, input_max, robot):
         """l_f, l_r (m) from the wheel bodies about the reference point; ``c3bf_input_max[1]`` is

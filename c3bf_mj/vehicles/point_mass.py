@@ -15,6 +15,7 @@ SLIDES = ("slide_x", "slide_y")
 class PointMassVehicle(Vehicle):
     kind = "point_mass"
     identity_root = frozen_array(np.zeros(2))
+    mismatch_fields = ("mass_scale",)  # the puck never touches the floor, has no wheels nor steering
 
     def root_qposadr(self, model, chassis, robot):
         """The two slide joints' (along world x, y)."""

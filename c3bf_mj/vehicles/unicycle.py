@@ -17,6 +17,7 @@ class UnicycleVehicle(Vehicle):
     lane_keeping_gains = ("k_lat", "k_head", "k2")
     apex_offset_settable = True
     has_yaw_rate = True
+    mismatch_fields = ("mass_scale", "friction_scale", "wheel_radius_scale")
 
     def read_limits(self, model, data, to_body, reference, input_max, robot):
         """Also ``c3bf_yaw_rate_max`` (rad/s) and ``c3bf_coupled_inputs`` (0/1, default 0)."""
