@@ -44,6 +44,8 @@ CHANGED = {
 PLANTS = ("kinematic", "mujoco")
 #: 1/s, the class-K gains of the gamma study (the paper's gamma = 1 in the middle)
 GAMMAS = (0.25, 0.5, 1.0, 2.0, 4.0)
+#: the gamma study's robots: the paper's UGV and car (Table I's rows; named as data, not dispatched on)
+GAMMA_ROBOTS = ("diff_drive_4x4", "ackermann_1_10")
 
 
 def _run(scn):
@@ -123,7 +125,7 @@ def gamma_rows() -> list[dict]:
     rows = []
     for path in sorted(SCENES.glob("*.yaml")):
         scn = load_scenario(path)
-        if scn.expected_behavior is None or scn.robot not in ("diff_drive_4x4", "ackermann_1_10"):
+        if scn.expected_behavior is None or scn.robot not in GAMMA_ROBOTS:
             continue
         for plant in PLANTS:
             for g in GAMMAS:
@@ -138,7 +140,7 @@ def gamma_rows() -> list[dict]:
 def gamma_limits(rows: list[dict]) -> list[str]:
     """Per robot and plant: where contacts, unexpected deadlocks and lost labels start."""
     out = []
-    for robot in ("diff_drive_4x4", "ackermann_1_10"):
+    for robot in GAMMA_ROBOTS:
         for plant in PLANTS:
             sub = [r for r in rows if r["robot"] == robot and r["plant"] == plant]
             if not sub:
@@ -168,7 +170,7 @@ def gamma_figure(rows: list[dict], path: Path) -> Path | None:
         plt = _pyplot()
     except Exception:  # matplotlib is optional
         return None
-    robots = ("diff_drive_4x4", "ackermann_1_10")
+    robots = GAMMA_ROBOTS
     fig, axes = plt.subplots(len(robots), 3, figsize=(15, 8), squeeze=False)
     for i, robot in enumerate(robots):
         sub = [r for r in rows if r["robot"] == robot]
@@ -348,7 +350,7 @@ def probe_summary() -> list[str]:
              "`results/table1.md`, section \"Probe states\").", "",
              "| CBF | robot | paper: static | probes: static | paper: moving | probes: moving |", "|---|---|---|---|---|---|"]
     for rb in ROBOTS:
-        for fl in FILTERS + (SLIP_HOCBFS if rb == "ackermann_1_10" else ()):
+        for fl in FILTERS + tuple(c for c in SLIP_HOCBFS if (rb, c, "static") in v):  # probed: a slip-angle input
             row = PAPER_TABLE_I.get((fl, rb))
             paper = ("-", "-") if row is None else (row.static.text, row.moving.text)
             lines.append(f"| {CBF_NAMES[fl]} | {rb} | {paper[0]} | {v[(rb, fl, 'static')]} | {paper[1]} "

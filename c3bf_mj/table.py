@@ -30,7 +30,7 @@ __all__ = ["FILTERS", "ROBOTS", "OBSTACLES", "ROBOT_MODEL", "FILTER_NAME", "PAPE
 FILTERS = ("ellipse", "hocbf", "c3bf")
 ROBOT_MODEL = {"diff_drive_4x4": "Acceleration-controlled unicycle", "ackermann_1_10": "Bicycle"}
 FILTER_NAME = {"ellipse": "Ellipse CBF", "hocbf": "HOCBF", "c3bf": "C3BF"}
-SLIP_HOCBFS = ("hocbf_slip_beta0", "hocbf_slip_betamax")  # probed on the bicycle only
+SLIP_HOCBFS = ("hocbf_slip_beta0", "hocbf_slip_betamax")  # probed where the input is a slip angle (the bicycle)
 TEMPLATES = Path(__file__).parent / "templates"
 
 
@@ -180,8 +180,8 @@ def markdown(cells: dict, plant: str, quick: bool, command: str, wall: float) ->
         f"agrees: {r['agrees']} ({r['why']}). {explain(key, cells[key], plant)}"
         for key, r in rows.items() if r["agrees"] != "yes"
     ]
-    slip = [f"- {CBF_NAMES[c]}: static: {verdicts[('ackermann_1_10', c, 'static')]}; "
-            f"moving: {verdicts[('ackermann_1_10', c, 'moving')]}" for c in SLIP_HOCBFS]
+    slip = [f"- {CBF_NAMES[c]}: static: {verdicts[(rb, c, 'static')]}; moving: {verdicts[(rb, c, 'moving')]}"
+            for rb in ROBOTS for c in SLIP_HOCBFS if (rb, c, "static") in verdicts]  # probed where u is a slip angle
     page = Template((TEMPLATES / "table1.md").read_text(encoding="utf-8"))
     return page.substitute(
         command=command, plant=plant, wall=f"{wall:.0f}",

@@ -30,15 +30,14 @@ def scenario_params():
 
 
 def random_state(model, rng):
-    """Positions within 3 m, theta in [-pi, pi], speeds and omega in [-1.5, 1.5]."""
-    from c3bf_mj.dynamics import Bicycle, Unicycle
-
-    pos = rng.uniform(-3.0, 3.0, 2)
-    if isinstance(model, Unicycle):
-        return np.array([*pos, rng.uniform(-np.pi, np.pi), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)])
-    if isinstance(model, Bicycle):
-        return np.array([*pos, rng.uniform(-np.pi, np.pi), rng.uniform(-1.5, 1.5)])
-    return np.array([*pos, *rng.uniform(-1.5, 1.5, 2)])
+    """A state (n,) of ``model`` (a ControlModel): the position x[:2] within 3 m, the heading
+    (``model.theta_index``, if any) in [-pi, pi], every other state (speeds, yaw rate) in
+    [-1.5, 1.5]; one uniform draw per state, in state order."""
+    lo, hi = np.full(model.n, -1.5), np.full(model.n, 1.5)
+    lo[:2], hi[:2] = -3.0, 3.0
+    if model.theta_index is not None:
+        lo[model.theta_index], hi[model.theta_index] = -np.pi, np.pi
+    return rng.uniform(lo, hi)
 
 
 #: scenario (every field, as JSON) -> RunResult: runs shared by the tests that ask for the same scene

@@ -15,18 +15,20 @@ from c3bf_mj.dynamics import Bicycle, ControlModel, PointMass, Unicycle
 
 STEP = 1e-6  #: central-difference step in x (state units) and t (s)
 RTOL = ATOL = 1e-5
-MODELS = ("unicycle", "bicycle", "point_mass")
+#: the test models by name: unicycle (l = 0.15 m), bicycle (l_f = l_r = 0.13 m), point mass
+_BUILD = {
+    "unicycle": lambda: Unicycle(l=0.15, u_min=[-2.0, -3.0], u_max=[2.0, 3.0]),
+    "bicycle": lambda: Bicycle(l_f=0.13, l_r=0.13, u_min=[-2.0, -0.5], u_max=[2.0, 0.5]),
+    "point_mass": lambda: PointMass(u_min=[-2.0, -2.0], u_max=[2.0, 2.0]),
+}
+MODELS = tuple(_BUILD)
 
 
 def make_model(name: str) -> ControlModel:
-    """The test models: unicycle (l = 0.15 m), bicycle (l_f = l_r = 0.13 m), point mass."""
-    if name == "unicycle":
-        return Unicycle(l=0.15, u_min=[-2.0, -3.0], u_max=[2.0, 3.0])
-    if name == "bicycle":
-        return Bicycle(l_f=0.13, l_r=0.13, u_min=[-2.0, -0.5], u_max=[2.0, 0.5])
-    if name == "point_mass":
-        return PointMass(u_min=[-2.0, -2.0], u_max=[2.0, 2.0])
-    raise AssertionError(f"no test model {name!r}; valid: {MODELS}")
+    """A new test model ``name`` (one of ``MODELS``)."""
+    if name not in _BUILD:
+        raise AssertionError(f"no test model {name!r}; valid: {MODELS}")
+    return _BUILD[name]()
 
 
 def advance(obs: ObstacleStates, dt: float) -> ObstacleStates:

@@ -160,13 +160,23 @@ DISPATCH = re.compile(r"\bkind\s*[!=]=|[!=]=\s*[\"'](unicycle|bicycle|point_mass
                       r"isinstance\([^)]*\b(Unicycle|Bicycle|PointMass)\b")
 
 
-def test_no_kind_dispatch_outside_the_vehicle_modules():
-    package = ROOT / "c3bf_mj"
+# the robot-name dispatch the vehicles' capabilities replace: comparing a robot's name (a name used
+# as data, e.g. a key of the paper's Table I or a tuple of robots to iterate over, is not dispatch)
+NAME_DISPATCH = re.compile(r"[!=]=\s*[\"'](" + "|".join(MODELS) + r")[\"']|\bin\s*\(\s*[\"'](" + "|".join(MODELS) + ")")
+#: the package outside the vehicle modules, and the test helpers every test module shares
+CHECKED = sorted(p for p in (ROOT / "c3bf_mj").rglob("*.py") if ROOT / "c3bf_mj" / "vehicles" not in p.parents) + \
+    [ROOT / "tests" / "conftest.py", ROOT / "tests" / "fd.py"]
+
+
+@pytest.mark.parametrize("pattern", [DISPATCH, NAME_DISPATCH], ids=["kind", "robot_name"])
+def test_no_kind_dispatch_outside_the_vehicle_modules(pattern):
     found = [f"{p.relative_to(ROOT)}:{i}: {line.strip()}"
-             for p in sorted(package.rglob("*.py")) if package / "vehicles" not in p.parents
-             for i, line in enumerate(p.read_text().splitlines(), 1) if DISPATCH.search(line)]
+             for p in CHECKED for i, line in enumerate(p.read_text().splitlines(), 1) if pattern.search(line)]
     assert not found, "\n".join(found)
     assert DISPATCH.search('if spec.kind == "bicycle":') and DISPATCH.search("isinstance(m, Unicycle)")
+    assert NAME_DISPATCH.search('SLIP if rb == "ackermann_1_10" else ()')
+    assert NAME_DISPATCH.search('if scn.robot not in ("diff_drive_4x4", "ackermann_1_10"):')
+    assert not NAME_DISPATCH.search('("hocbf", "diff_drive_4x4"): PaperRow(...)')
 
 
 def test_vehicle_interface_is_abstract():
