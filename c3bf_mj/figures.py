@@ -106,6 +106,16 @@ def snapshot_instants(run: _Run, count: int = 4) -> np.ndarray:
 
 
 def _trajectory(plt, run: _Run, path: Path) -> Path:
+    """The top-down trajectory PNG. Two kinds of drawing, kept apart:
+
+    - the truth, at instant s: the robot's path, footprint and reference-point dot (the control
+      model's ``reference_points`` of the true state x), the obstacles' true paths and outlines;
+    - what the filter saw, at tick k = min(s, ticks - 1), as the safety layer recorded it: each
+      cone drawn from the record's ``apex`` (the reference point of x̂) towards the estimated
+      centre with the radius it used, the tracker's estimates.
+
+    With robot sensor noise the cone's tip sits off the dot by the estimation error; at the final
+    instant (no tick of its own) the cone is the last tick's."""
     from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon
 
@@ -119,7 +129,7 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
     ref = make_controller(scn, run.model).path()
     if ref is not None:
         ax.plot(ref[:, 0], ref[:, 1], "--", color="0.55", lw=1, label="reference path")
-    apex = run.model.reference_points(tr.x)
+    reference_true = run.model.reference_points(tr.x)  # (T, 2) m, the true robot's reference point
     ax.plot(tr.x[:, 0], tr.x[:, 1], color="k", lw=1.5, label="robot path")
     ticks = tr.u.shape[0]
     known = known_ticks(tr.sensed, 0, ticks)
@@ -142,7 +152,7 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
         t = tr.t[s]
         pose = run.model.pose(tr.x[s])
         ax.add_patch(Polygon(transform(body, *pose), closed=True, fill=True, fc=(*col[:3], 0.35), ec=col, lw=1.5))
-        ax.plot(*apex[s], "o", color=col, ms=3)
+        ax.plot(*reference_true[s], "o", color=col, ms=3)
         for i, shape in enumerate(shapes):
             c, yaw = tr.obstacle_c[s, i], tr.obstacle_yaw[s, i]
             ax.add_patch(Polygon(transform(shape, *c, yaw), closed=True, fc=(0.85, 0.2, 0.2, 0.25), ec=col, lw=1.2))
@@ -155,7 +165,7 @@ def _trajectory(plt, run: _Run, path: Path) -> Path:
                                          lw=1.0, label=None if two_sigma else "2σ circle (largest axis) of the estimate"))
                 ax.plot(*c_hat[k, i], "+", color=ESTIMATE, ms=5)
                 two_sigma = True
-        ax.annotate(f"t={t:.1f}s", apex[s], textcoords="offset points", xytext=(4, 6), fontsize=8, color=col)
+        ax.annotate(f"t={t:.1f}s", reference_true[s], textcoords="offset points", xytext=(4, 6), fontsize=8, color=col)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")

@@ -65,6 +65,16 @@ class Rrd:
         order = np.argsort(times, kind="stable")
         return np.asarray(times)[order], [values[i] for i in order]
 
+    def static_strips(self, entity: str, component: str) -> list:
+        """The last static value of a strips component (a list of strips, each a list of points)."""
+        value = None
+        for ch in self.reader.stream():
+            if ch.entity_path == entity and ch.is_static:
+                rb = ch.to_record_batch()
+                if component in rb.schema.names:
+                    value = rb.column(component).to_pylist()[-1]
+        return value
+
     def static_text(self, entity: str) -> str:
         for ch in self.reader.stream():
             if ch.entity_path == entity and ch.is_static:
@@ -335,6 +345,31 @@ def test_cones_drawn_from_the_estimate(tracked):
     if scn.filter.margin_policy == "uncertainty":
         _, first = _circle_of(strips[sensed[0]][-1])
         assert first.mean() > r0[i] + 0.05, "the grown radius is what is drawn"
+
+
+def test_trail_is_the_truth_and_cones_start_at_the_records_apex(tmp_path):
+    """With noise on the robot's state estimate, x̂ differs from x: the trail (2D and 3D) is the true
+    robot's reference point at every instant, while the cones start at the record's apex (the
+    reference point of x̂), the drawings' split documented in Scene.log_final and figures._trajectory."""
+    data = yaml.safe_load(UNICYCLE.read_text())
+    data.update(plant="kinematic", duration=3.0, perception={"robot": {"position_std": 0.05}})
+    scn = parse_scenario(data, "<test>")
+    result = run(scn, recording.RecordingSink(tmp_path / "recording.rrd"))
+    assert result.error is None
+    tr, rrd = result.trace, Rrd(tmp_path / "recording.rrd")
+    truth = load_robot(scn.robot).control_model(heading=scn.initial.theta).reference_points(tr.x)
+    (trail,) = rrd.static_strips("/top/trail", "LineStrips2D:strips")
+    np.testing.assert_allclose(np.array(trail), truth, atol=2e-5)
+    (trail3d,) = rrd.static_strips("/world/robot_trail", "LineStrips3D:strips")
+    np.testing.assert_allclose(np.array(trail3d)[:, :2], truth, atol=2e-5)
+    ticks = tr.u.shape[0]
+    off = np.linalg.norm(tr.apex - truth[:ticks], axis=1)
+    assert off.max() > 0.05, "the scene must make the estimate and the truth differ"
+    _, strips = rrd.column("/top/cones/cart", "LineStrips2D:strips")
+    tips = [(j, np.array(s[0], dtype=float)[1]) for j, s in enumerate(strips) if len(s) == 2]
+    assert len(tips) > 20
+    for j, tip in tips:
+        np.testing.assert_allclose(tip, tr.apex[j], atol=2e-5)
 
 
 def test_no_estimates_with_ground_truth(recorded):

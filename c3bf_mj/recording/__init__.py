@@ -27,7 +27,7 @@ Entity paths (``<obs>`` is an obstacle's name, ``<body>`` / ``<geom>`` MuJoCo na
 ``world/obstacles/<obs>``                       instant   obstacle pose (Transform3D)
 ``world/obstacles/<obs>/shape``                 static    cylinder or elliptic prism of its height
 ``world/reference_path``                        static    Stanley spline, or the velocity_p reference ray
-``world/robot_trail``                           finish    path of the reference point
+``world/robot_trail``                           finish    path of the true robot's reference point (x, not x̂)
 ``top/robot``                                   instant   robot pose in the plane (Transform3D: x, y, yaw)
 ``top/robot/footprint``                         static    footprint polygon in the body frame (LineStrips2D)
 ``top/robot/sensing``                           static    sensing circle about the reference point

@@ -155,6 +155,10 @@ class Scene:
 
     # -- finish --------------------------------------------------------------------
     def log_final(self, rec, tr, summary: dict) -> None:
+        """The trail, the versions and the summary (static). The trail is the truth: the true
+        robot's reference point over the T instants (``model.reference_points`` of the true state
+        x), like the drawn bodies; the record's ``apex`` (the reference point of x̂, per tick) is
+        where ``top/cones`` start, so sensor noise shows in the cones, not in the trail."""
         import rerun as rr
 
         from c3bf_mj.runner import versions
