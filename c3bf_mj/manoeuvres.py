@@ -34,14 +34,23 @@ def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) ->
     return model.swerve_input(x, dt, side) if name.startswith("swerve") else model.turn_input(x, dt, side)
 
 
+def _input_scalar(model: ControlModel, name: str):
+    """``manoeuvre_input`` of ``name`` on float tuples: a function (x (n,), dt) -> (m,), the same numbers."""
+    if name == "brake":
+        return model.brake_input_scalar
+    side = +1.0 if name.endswith("_left") else -1.0
+    fn = model.swerve_input_scalar if name.startswith("swerve") else model.turn_input_scalar
+    return lambda x, dt: fn(x, dt, side)
+
+
 def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: float, t_end: float, dt: float,
             still_after: float) -> tuple[np.ndarray, np.ndarray]:
     """States (T, n) and times (T,) of manoeuvre ``name`` from (x, t), after the start, until
     t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s)."""
     x = tuple(np.asarray(x, dtype=float).tolist())  # floats: ``step_scalar`` gives ``step``'s numbers, far cheaper
-    xs, ts = [], []
+    xs, ts, inputs, step = [], [], _input_scalar(model, name), model.step_scalar
     while t < t_end - 1e-9:
-        x = list(model.step_scalar(x, tuple(manoeuvre_input(model, name, np.array(x), dt).tolist()), dt))
+        x = list(step(x, inputs(x, dt), dt))
         for idx, (lo, hi) in limits.items():
             x[idx] = min(max(x[idx], lo), hi)
         x = tuple(x)
@@ -59,7 +68,7 @@ def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, cen
     ``radii`` (k,) m centred at ``centres`` (T, k, 2)."""
     fp = spec.footprint
     lo, hi = fp.vertices.min(axis=0), fp.vertices.max(axis=0)
-    poses = np.array([model.pose(x) for x in X]).reshape(-1, 3)
+    poses = np.stack(model.poses(X), axis=1)  # = model.pose of each row
     c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
     rel = centres - poses[:, None, :2]
     cb = np.stack([c * rel[..., 0] + s * rel[..., 1], -s * rel[..., 0] + c * rel[..., 1]], axis=-1)
@@ -90,7 +99,7 @@ def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
         X, ts = rollout(model, limits, name, x, t, min(t + steps * dt, t_end), dt, still_after)
         if X.shape[0] == 0:
             return x, t
-        centres = np.stack([field.states(tk).c for tk in ts])
+        centres = field.centres(ts)
         d = footprint_clearance(spec, model, X, centres, field.radius)
         bad = np.flatnonzero(d.min(axis=1) <= clear)
         if bad.size and (exact is None or not all(exact(X[i], ts[i]).min() > clear for i in bad)):

@@ -212,6 +212,15 @@ class ObstacleField:
         self._cache = (t, out)
         return out
 
+    def centres(self, ts) -> np.ndarray:
+        """Centres (T, k, 2) m at the times ts (T,) s: ``states(t).c`` for each t, in one go."""
+        ts = np.asarray(ts, dtype=float).reshape(-1)
+        c = self._c0[None] + self._v[None] * ts[:, None, None]
+        for i in self._other:
+            for j, t in enumerate(ts.tolist()):
+                c[j, i] = self.obstacles[i].motion.state(t)[0]
+        return c
+
     def clearances(self, footprint, pose: tuple[float, float, float], t: float) -> np.ndarray:
         """Signed distance (k,) m from ``footprint`` (``vertices`` (P, 2) m and ``radius`` m
         in the body frame) posed at (x, y, yaw) to each obstacle's outline at t.

@@ -278,3 +278,34 @@ def test_contact_monitor_skip_counts_every_contact(monkeypatch):
     watching = run(scn).trace.contact_steps
     assert watching.sum() > 0
     np.testing.assert_array_equal(skipping, watching)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_manoeuvre_inputs_in_floats_equal_the_arrays(robot):
+    from c3bf_mj.dynamics import Unicycle
+    from c3bf_mj.manoeuvres import NAMES, _input_scalar, manoeuvre_input
+
+    base = load_robot(robot).control_model(heading=0.4)
+    models = [base]
+    if isinstance(base, Unicycle):  # both the box and the coupled diamond
+        models.append(Unicycle(base.l, -base.u_max, base.u_max, coupled=not base.coupled))
+    rng = np.random.default_rng(5)
+    for model in models:
+        for _ in range(200):
+            x = random_state(model, rng) * rng.choice([1e-4, 1.0, 10.0])
+            x[rng.random(x.size) < 0.2] = 0.0
+            for name in NAMES:
+                fast = _input_scalar(model, name)(tuple(x.tolist()), 0.01)
+                assert fast == tuple(manoeuvre_input(model, name, x, 0.01).tolist()), (model, name, x)
+
+
+def test_field_centres_equal_states_at_each_time():
+    from c3bf_mj.obstacles import ConstantVelocity, Waypoints
+
+    field = ObstacleField([
+        Obstacle("a", Circle(0.3), Static((1.0, 2.0))),
+        Obstacle("b", Circle(0.2), ConstantVelocity((0.5, -1.0), (0.3, 0.7))),
+        Obstacle("c", Ellipse(0.4, 0.2), Waypoints(((0.0, 0.0, 0.0), (2.0, 2.0, 1.0), (5.0, 3.0, -1.0)))),
+    ])
+    ts = np.linspace(0.0, 6.0, 37)
+    np.testing.assert_array_equal(field.centres(ts), np.stack([field.states(t).c for t in ts]))

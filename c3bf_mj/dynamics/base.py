@@ -63,6 +63,7 @@ class ControlModel(ABC):
         if coupled and (self.m != 2 or not np.allclose(self.u_min, -self.u_max)):
             raise ValueError(f"coupled inputs need two inputs with symmetric bounds, got {u_min}, {u_max}")
         self.coupled = bool(coupled)
+        self._lo, self._hi = tuple(self.u_min.tolist()), tuple(self.u_max.tolist())  # the bounds in floats
 
     @property
     def traction_share(self) -> float:
@@ -163,6 +164,31 @@ class ControlModel(ABC):
         u[1] = self.u_max[1] if side > 0 else self.u_min[1]
         return u
 
+    # -- the manoeuvre inputs on float tuples (the same numbers; ``manoeuvres.rollout`` calls them per step)
+    def brake_input_scalar(self, x: tuple, dt: float) -> tuple:
+        """``brake_input`` on a float tuple (n,) -> (m,)."""
+        return tuple(self.brake_input(np.array(x), dt).tolist())
+
+    def swerve_input_scalar(self, x: tuple, dt: float, side: float) -> tuple:
+        """``swerve_input`` on a float tuple (n,) -> (m,)."""
+        if type(self).swerve_input is not ControlModel.swerve_input:
+            return tuple(self.swerve_input(np.array(x), dt, side).tolist())
+        u = [0.0] * self.m
+        u[1] = self._hi[1] if side > 0 else self._lo[1]
+        return tuple(u)
+
+    def turn_input_scalar(self, x: tuple, dt: float, side: float) -> tuple:
+        """``turn_input`` on a float tuple (n,) -> (m,), operation for operation."""
+        if type(self).turn_input is not ControlModel.turn_input:
+            return tuple(self.turn_input(np.array(x), dt, side).tolist())
+        u = list(self.brake_input_scalar(x, dt))
+        if self.coupled:
+            u[0] = min(max(u[0], -0.5 * self._hi[0]), 0.5 * self._hi[0])
+            u[1] = side * self._hi[1] * (1.0 - abs(u[0]) / self._hi[0])
+            return tuple(u)
+        u[1] = self._hi[1] if side > 0 else self._lo[1]
+        return tuple(u)
+
     def pose(self, x: np.ndarray) -> tuple[float, float, float]:
         """(x, y, theta) of the body frame; theta is 0 for models without heading."""
         th = float(x[self.theta_index]) if self.theta_index is not None else 0.0
@@ -208,16 +234,16 @@ class ControlModel(ABC):
         return np.array([self.reference_point(x)[0] for x in X]).reshape(-1, 2)
 
     def xdot_scalar(self, x: tuple, u: tuple) -> tuple:
-        """``xdot`` on float tuples (n,), (m,) -> (n,)."""
+        """``xdot`` on float sequences (tuples or lists) (n,), (m,) -> (n,)."""
         return tuple(self.xdot(np.array(x), np.array(u)).tolist())
 
     def step_scalar(self, x: tuple, u: tuple, dt: float) -> tuple:
         """``step`` on float tuples, operation for operation (the same numbers, far cheaper)."""
         f, h = self.xdot_scalar, 0.5 * dt
         k1 = f(x, u)
-        k2 = f(tuple(a + h * b for a, b in zip(x, k1)), u)
-        k3 = f(tuple(a + h * b for a, b in zip(x, k2)), u)
-        k4 = f(tuple(a + dt * b for a, b in zip(x, k3)), u)
+        k2 = f([a + h * b for a, b in zip(x, k1)], u)
+        k3 = f([a + h * b for a, b in zip(x, k2)], u)
+        k4 = f([a + dt * b for a, b in zip(x, k3)], u)
         w = dt / 6.0
         out = [a + w * (p + 2.0 * q + 2.0 * r + s) for a, p, q, r, s in zip(x, k1, k2, k3, k4)]
         if self.theta_index is not None:

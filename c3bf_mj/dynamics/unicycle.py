@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from c3bf_mj.dynamics.base import ControlModel, Kinematics
+from c3bf_mj.dynamics.base import ControlModel, Kinematics, wrap_angle
 
 _G = ((0.0, 0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0, 1.0))
 
@@ -83,6 +83,23 @@ class Unicycle(ControlModel):
         th, v, w = x[2], x[3], x[4]
         return (v * math.cos(th), v * math.sin(th), w, u[0], u[1])
 
+    def step_scalar(self, x, u, dt):
+        """``ControlModel.step_scalar`` with ``xdot_scalar`` inlined (the same operations, the same numbers)."""
+        px, py, th, v, w = x
+        a, al = u[0], u[1]
+        h, cos, sin = 0.5 * dt, math.cos, math.sin
+        v2, w2 = v + h * a, w + h * al  # = the states of x + h k1 and x + h k2
+        th2 = th + h * w
+        th3 = th + h * w2
+        v4, w4 = v + dt * a, w + dt * al
+        th4 = th + dt * w2
+        c = dt / 6.0
+        return (px + c * (v * cos(th) + 2.0 * (v2 * cos(th2)) + 2.0 * (v2 * cos(th3)) + v4 * cos(th4)),
+                py + c * (v * sin(th) + 2.0 * (v2 * sin(th2)) + 2.0 * (v2 * sin(th3)) + v4 * sin(th4)),
+                wrap_angle(th + c * (w + 2.0 * w2 + 2.0 * w2 + w4)),
+                v + c * (a + 2.0 * a + 2.0 * a + a),
+                w + c * (al + 2.0 * al + 2.0 * al + al))
+
     def reference_velocities(self, X):
         th, v, w = X[:, 2], X[:, 3], X[:, 4]
         c, s = np.cos(th), np.sin(th)
@@ -126,3 +143,20 @@ class Unicycle(ControlModel):
         share = np.minimum(need, 0.5)
         share = np.minimum(need, share + (1.0 - share.sum()) * (need > share))
         return np.sign(target) * share * self.u_max
+
+    def brake_input_scalar(self, x, dt):
+        """``brake_input`` in floats, operation for operation."""
+        t0, t1 = -x[3] / dt, -x[4] / dt
+        (lo0, lo1), (hi0, hi1) = self._lo, self._hi
+        if not self.coupled:
+            return min(max(t0, lo0), hi0), min(max(t1, lo1), hi1)
+        n0, n1 = min(abs(t0) / hi0, 1.0), min(abs(t1) / hi1, 1.0)
+        s0, s1 = min(n0, 0.5), min(n1, 0.5)
+        rest = 1.0 - (s0 + s1)
+        s0, s1 = min(n0, s0 + rest * (1.0 if n0 > s0 else 0.0)), min(n1, s1 + rest * (1.0 if n1 > s1 else 0.0))
+        return _sign(t0) * s0 * hi0, _sign(t1) * s1 * hi1
+
+
+def _sign(a: float) -> float:
+    """np.sign of a float."""
+    return 1.0 if a > 0.0 else -1.0 if a < 0.0 else 0.0
