@@ -88,10 +88,14 @@ class MujocoPlant(Plant):
             else:
                 self._varying.append(i)
         self._fixed_yaw = self.field.fixed_yaw
-        # bounding spheres for the clearance: pairs whose spheres are farther apart than the best
-        # distance found so far cannot be nearer (MuJoCo's own broad phase uses the same bound)
+        # bounding spheres for the clearance: pairs whose spheres are farther apart than the
+        # best distance found so far cannot be nearer (MuJoCo's own broad phase uses the same bound);
+        # an obstacle geom (its mocap body only yaws) bounds tighter by the horizontal distance to
+        # the vertical line through it less its horizontal reach (None: no such bound)
         rb = m.geom_rbound
-        self._pair_lists = [[(int(r), int(o), float(rb[r] + rb[o])) for r in self.robot_geoms for o in geoms]
+        self._pair_lists = [[(int(r), int(o), float(rb[r] + rb[o]),
+                              None if _horizontal_reach(m, o) is None else float(rb[r] + _horizontal_reach(m, o)))
+                             for r in self.robot_geoms for o in geoms]
                             for geoms in self.obstacle_geoms]
         self._check_steps = True
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
@@ -157,12 +161,20 @@ class MujocoPlant(Plant):
 
     def _clearance(self) -> np.ndarray:
         """min over robot geom x obstacle geom pairs of ``mj_geomDistance`` (k,) m; pairs whose
-        bounding spheres lie farther apart than the best distance so far are skipped."""
-        mj, m, d, fromto, dist = self.mj, self.m, self.d, self._fromto, math.dist
+        lower bound (bounding spheres; an upright cylinder's axis) exceeds the best distance so far
+        are skipped."""
+        mj, m, d, fromto, dist, hypot = self.mj, self.m, self.d, self._fromto, math.dist, math.hypot
         xp = d.geom_xpos.tolist()
         out = []
         for pairs in self._pair_lists:
-            bounds = sorted([(dist(xp[r], xp[o]) - rr, r, o) for r, o, rr in pairs])
+            bounds = []
+            for r, o, rr, rh in pairs:
+                a, b = xp[r], xp[o]
+                low = dist(a, b) - rr
+                if rh is not None:
+                    low = max(low, hypot(a[0] - b[0], a[1] - b[1]) - rh)
+                bounds.append((low, r, o))
+            bounds.sort()
             best = DIST_MAX
             for low, r, o in bounds:
                 if low > best + SPHERE_SLACK:
@@ -218,3 +230,21 @@ class MujocoPlant(Plant):
             for i in range(len(self.d.warning))
             if self.d.warning[i].number
         }
+
+
+def _horizontal_reach(m, g: int) -> float | None:
+    """Largest horizontal distance (m) of geom g's points from the vertical line through its
+    frame, for a body that only yaws: an upright cylinder's radius, a mesh's farthest vertex;
+    None for other geoms."""
+    import mujoco
+
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+    rot = rot.reshape(3, 3)
+    if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER and np.allclose(rot[:, 2], (0.0, 0.0, 1.0)):
+        return float(m.geom_size[g, 0])
+    if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
+        mesh = m.geom_dataid[g]
+        verts = m.mesh_vert[m.mesh_vertadr[mesh]:m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]] @ rot.T
+        return float(np.hypot(verts[:, 0], verts[:, 1]).max())
+    return None
