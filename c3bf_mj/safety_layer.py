@@ -227,17 +227,18 @@ class SafetyLayer:
         k, barrier = obs.count, self.barrier
         h = lg_norm = self._no_row
         inside = self._none
+        flags = sensed.tolist()
         if k:
             terms = barrier.scalar_terms(model, kin, obs)
             h = np.array([term[0] for term in terms])
-            inside = np.array([term[3] for term in terms], dtype=bool) & sensed
+            inside = np.array([term[3] and on for term, on in zip(terms, flags)], dtype=bool)
             lg_norm = np.array([math.hypot(*term[2]) for term in terms])
         if not self.filtered:
             return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
                              self._no_row, self._none)
         rows = self.speed_rows.scalar_rows(model, kin) + self.fixed_tuples
         start = len(rows)
-        index = np.flatnonzero(sensed).tolist() if k else []
+        index = [j for j, on in enumerate(flags) if on]
         if index:
             rows += barrier.scalar_rows(model, kin, obs, [terms[j] for j in index], index)
             if self.backup is not None:
@@ -249,8 +250,10 @@ class SafetyLayer:
                 self.evade.reset()
             row_offset = self._no_row
             if index:
-                row_offset = np.full(k, np.nan)
-                row_offset[index] = offsets[start:start + len(index)]
+                per_obstacle = [math.nan] * k
+                for j, b in zip(index, offsets[start:start + len(index)]):
+                    per_obstacle[j] = b
+                row_offset = np.array(per_obstacle)
             return _Decision(FilterResult(qp.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
                              row_offset, self._none)
         return self._array(model, obs, sensed, x_hat, u_ref, t)
