@@ -49,10 +49,13 @@ def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: floa
     t_end or until the robot is at rest with no obstacle moving (after ``still_after`` s)."""
     x = tuple(np.asarray(x, dtype=float).tolist())  # floats: ``step_scalar`` gives ``step``'s numbers, far cheaper
     xs, ts, inputs, step = [], [], _input_scalar(model, name), model.step_scalar
+    bounds = [(idx, float(lo), float(hi)) for idx, (lo, hi) in limits.items()]
     while t < t_end - 1e-9:
         x = list(step(x, inputs(x, dt), dt))
-        for idx, (lo, hi) in limits.items():
-            x[idx] = min(max(x[idx], lo), hi)
+        for idx, lo, hi in bounds:  # min(max(v, lo), hi), spelt out
+            v = x[idx]
+            v = lo if lo > v else v
+            x[idx] = hi if hi < v else v
         x = tuple(x)
         t += dt
         xs.append(x)

@@ -148,12 +148,20 @@ class Unicycle(ControlModel):
         """``brake_input`` in floats, operation for operation."""
         t0, t1 = -x[3] / dt, -x[4] / dt
         (lo0, lo1), (hi0, hi1) = self._lo, self._hi
-        if not self.coupled:
-            return min(max(t0, lo0), hi0), min(max(t1, lo1), hi1)
-        n0, n1 = min(abs(t0) / hi0, 1.0), min(abs(t1) / hi1, 1.0)
-        s0, s1 = min(n0, 0.5), min(n1, 0.5)
+        if not self.coupled:  # min(max(t, lo), hi), spelt out (this runs per rollout step)
+            t0 = lo0 if lo0 > t0 else t0
+            t1 = lo1 if lo1 > t1 else t1
+            return (hi0 if hi0 < t0 else t0), (hi1 if hi1 < t1 else t1)
+        n0, n1 = abs(t0) / hi0, abs(t1) / hi1
+        n0, n1 = (1.0 if 1.0 < n0 else n0), (1.0 if 1.0 < n1 else n1)
+        s0, s1 = (0.5 if 0.5 < n0 else n0), (0.5 if 0.5 < n1 else n1)
         rest = 1.0 - (s0 + s1)
-        s0, s1 = min(n0, s0 + rest * (1.0 if n0 > s0 else 0.0)), min(n1, s1 + rest * (1.0 if n1 > s1 else 0.0))
+        if n0 > s0:  # min(n, s + rest)
+            s0 = s0 + rest * 1.0
+            s0 = s0 if s0 < n0 else n0
+        if n1 > s1:
+            s1 = s1 + rest * 1.0
+            s1 = s1 if s1 < n1 else n1
         return _sign(t0) * s0 * hi0, _sign(t1) * s1 * hi1
 
 
