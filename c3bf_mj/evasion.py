@@ -46,7 +46,6 @@ class Evasion:
         self.hopeless = False  # nothing cleared: no more rollouts until the backup holds again
         self.plan: str | None = None  # the manoeuvre that verified the last input (guard)
         self.retry_at = -np.inf  # s: the guard's next try after nothing verified
-        self._swerve_horizon = 0.0  # s: a swerve's rollout on this tick
 
     def reset(self) -> None:
         """The backup holds again: the next evasion starts afresh."""
@@ -86,6 +85,9 @@ class Evasion:
         """None to keep the filter's input u (m,), else the replacement input and its manoeuvre's
         name. ``engaged`` (k,) bool: obstacles whose cone the robot's velocity is in (h < 0), or
         all when the QP could not meet its rows; only these wake the guard."""
+        if not (sensed & engaged).any():  # checked first: the common tick, no numpy beyond this
+            self.plan = None
+            return None
         speeds = np.hypot(obs.cd[:, 0], obs.cd[:, 1])
         live = sensed & (speeds > 0.0)
         if not (live & engaged).any():
@@ -97,10 +99,10 @@ class Evasion:
         gap = np.linalg.norm(rel, axis=1) - obs.radius - self.reach
         # until the robot could stop (braking plans are then checked at rest for good), and for a
         # swerve until each engaged obstacle has passed the robot's position
-        passed = (np.maximum(-np.einsum("ki,ki->k", rel, obs.cd), 0.0) + (obs.radius + self.reach) * speeds)
-        passed = np.where(live & engaged, passed / np.maximum(speeds, 1e-9) ** 2, 0.0)
+        eng = live & engaged  # not empty here
+        passed = _closest_approach(rel[eng], obs.cd[eng]) + (obs.radius[eng] + self.reach) / speeds[eng]
         horizon = speed / self.model.braking_deceleration + EXTRA_S
-        self._swerve_horizon = min(max(horizon, float(passed.max())), MAX_GUARD_S)
+        swerve = min(max(horizon, float(passed.max())), MAX_GUARD_S)
         closing = speed + speeds + self.model.braking_deceleration * self.dt
         if np.all(gap[live] > closing[live] * (horizon + 2.0 * self.dt)):
             self.plan = None  # no moving obstacle can reach the robot within the horizon
@@ -115,11 +117,11 @@ class Evasion:
         order += [n for n in NAMES if n not in order]
         if footprint_clearance(self.spec, self.model, x1[None], now.states(t1).c[None], now.radius).min() > clear:
             for name in order:
-                if self._verified(now, name, x1, t1, horizon, clear):
+                if self._verified(now, name, x1, t1, horizon, swerve, clear):
                     self.plan = name
                     return None
         for name in order:
-            if self._verified(now, name, x_hat, t, horizon, clear):
+            if self._verified(now, name, x_hat, t, horizon, swerve, clear):
                 self.plan = name
                 return manoeuvre_input(self.model, name, x_hat, self.dt), name
         self.retry_at = t + RETRY_S
@@ -133,12 +135,13 @@ class Evasion:
             return None
         return manoeuvre_input(self.model, self.plan, x_hat, self.dt), self.plan
 
-    def _verified(self, now: ObstacleField, name: str, x: np.ndarray, t: float, horizon: float, clear: float) -> bool:
-        """Manoeuvre ``name`` from (x, t) stays clear of ``now``: a swerve for its horizon, a braking
-        manoeuvre until rest and then for good (no moving obstacle's line comes within reach of
-        the robot at rest)."""
+    def _verified(self, now: ObstacleField, name: str, x: np.ndarray, t: float, horizon: float, swerve: float,
+                  clear: float) -> bool:
+        """Manoeuvre ``name`` from (x, t) stays clear of ``now``: a swerve for ``swerve`` s, a braking
+        manoeuvre until rest (within ``horizon`` s) and then for good (no moving obstacle's line
+        comes within reach of the robot at rest)."""
         if name.startswith("swerve"):
-            return stays_clear(self.spec, self.model, now, name, x, t, t + self._swerve_horizon, self.dt, clear)
+            return stays_clear(self.spec, self.model, now, name, x, t, t + swerve, self.dt, clear)
         end = clear_until(self.spec, self.model, now, name, x, t, t + horizon, self.dt, clear)
         if end is None:
             return False
@@ -149,7 +152,7 @@ class Evasion:
             return True
         rel = states.c[moving] - np.array(self.model.pose(x_f)[:2])
         v = states.cd[moving]
-        s = np.maximum(-np.einsum("ki,ki->k", rel, v) / np.einsum("ki,ki->k", v, v), 0.0)  # closest approach, s after t_f
+        s = _closest_approach(rel, v)
         gap = np.linalg.norm(rel + s[:, None] * v, axis=1) - states.radius[moving] - self.reach
         return bool(np.all(gap > clear))
 
@@ -177,3 +180,9 @@ class Evasion:
         px, py, th = self.model.pose(x)
         lateral = -np.sin(th) * (c[0] - px) + np.cos(th) * (c[1] - py)
         return "brake_right" if lateral > 0 else "brake_left"
+
+
+def _closest_approach(rel: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Time (k,) s >= 0 until points at ``rel`` (k, 2) m from the robot, moving at ``v`` (k, 2) m/s
+    (nonzero), are nearest to it."""
+    return np.maximum(-np.einsum("ki,ki->k", rel, v) / np.einsum("ki,ki->k", v, v), 0.0)
