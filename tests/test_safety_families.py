@@ -68,6 +68,16 @@ def test_pure_c3bf_collides_where_braking_would_have_avoided_it(plant):
     assert backed["contacts"] == 0 and backed["min_clearance"] > 0.0
 
 
+def test_pure_c3bf_is_struck_in_traffic_where_the_backup_is_not():
+    """The traffic family can fail: the puck's first draw with ``backup: none`` is struck where a manoeuvre
+    would have escaped; with the backup (and its guard against moving obstacles) it makes no contact."""
+    pure, backed = (next(fs for fs in all_scenes("point_mass", "kinematic", b, ("traffic",)) if fs.params["draw"] == 0)
+                    for b in ("none", "braking"))
+    p, b = run(pure.scenario).summary, run(backed.scenario).summary
+    assert p["contacts"] > 0 and p["contact_avoidable"] is True
+    assert b["contacts"] == 0 and b["min_clearance"] > 0.0
+
+
 def _ugv_scan(plant, backup):
     from c3bf_mj.families import _front
 
