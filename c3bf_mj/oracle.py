@@ -15,10 +15,17 @@ The margin is the clearance the scenario asks the filter to keep against model
 error, so a contact counts against the filter when the control model could
 have kept that much; one that only a manoeuvre grazing the obstacle by less
 would have avoided is called unavoidable.
+
+On the MuJoCo plant the model's answer is checked in the physics (``confirm``,
+``plant_replay.PhysicsReplay``): the contact is avoidable only if a state and
+manoeuvre that keep the margin on the model also make no contact when the
+manoeuvre is driven on the plant from that instant. ``on_model`` keeps the
+model's answer alone.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +64,8 @@ class ContactVerdict:
     avoidable: bool
     #: (instant, manoeuvre) that avoids it, or None
     witness: tuple[int, str] | None
+    #: some state and manoeuvre keeps the margin on the control model (= avoidable without ``confirm``)
+    on_model: bool = False
 
     @property
     def manoeuvre(self) -> str | None:
@@ -65,9 +74,10 @@ class ContactVerdict:
 
 
 def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: ObstacleField, control_hz: float,
-                  margin: float = 0.0) -> ContactVerdict | None:
+                  margin: float = 0.0, confirm: Callable[[int, str], bool] | None = None) -> ContactVerdict | None:
     """The verdict on the run's first contact, or None for a run without contact; ``margin`` (m)
-    is the filter's margin."""
+    is the filter's margin; ``confirm(i, name)``, if given, must also hold for a witness (it is
+    asked with instants that do not decrease)."""
     hit = tr.first_contact()
     if hit is None:
         return None
@@ -82,8 +92,11 @@ def judge_contact(spec: RobotSpec, model: ControlModel, tr: Trace, field: Obstac
     picks = np.unique(np.linspace(seen[0], ic - 1, min(MAX_CANDIDATES, ic - seen[0])).round().astype(int))
     exact = KinematicPlant(model, tr.x[0], spec, field).clearance
     t_end = float(tr.t[-1])
+    on_model = False
     for i in picks:
         for name in NAMES:
             if stays_clear(spec, model, field, name, tr.x[i], float(tr.t[i]), t_end, dt, max(margin, CLEAR), exact):
-                return ContactVerdict(first, True, (int(i), name))
-    return ContactVerdict(first, False, None)
+                on_model = True
+                if confirm is None or confirm(int(i), name):
+                    return ContactVerdict(first, True, (int(i), name), True)
+    return ContactVerdict(first, False, None, on_model)

@@ -20,6 +20,7 @@ from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.metrics import quantiles_us
 from c3bf_mj.obstacles import ObstacleField
 from c3bf_mj.oracle import judge_contact
+from c3bf_mj.plant_replay import PhysicsReplay
 from c3bf_mj.robots import RobotSpec
 from c3bf_mj.scenario import Scenario
 from c3bf_mj.status import INFEASIBLE
@@ -35,7 +36,10 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
     field = scn.obstacle_field() if field is None else field
     sensed_h = tr.h[tr.sensed]
     infeasible = np.isin(tr.status, [int(s) for s in INFEASIBLE])
-    verdict = judge_contact(spec, model, tr, field, scn.control_hz, scn.filter.margin)
+    confirm = None
+    if scn.plant == "mujoco" and tr.contact_steps.any():  # the model's verdict, checked in the physics
+        confirm = PhysicsReplay(scn, spec, model, tr, field).avoids
+    verdict = judge_contact(spec, model, tr, field, scn.control_hz, scn.filter.margin, confirm)
     route = judge_route(scn)
     v_des = scn.reference.v_des
     radii = CollisionCone(robot_cone_radius(spec, scn.filter.cone_radius), scn.filter.margin, scn.filter.gamma).radius_of(field.radius)
@@ -53,6 +57,7 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
     first_contact = None
     if verdict is not None:
         first_contact = {**verdict.first.as_dict(), "avoidable_by": verdict.manoeuvre,
+                         "avoidable_on_model": verdict.on_model,
                          "robot_approach": outcome.robot_approach, "obstacle_approach": outcome.obstacle_approach}
     return {
         "scenario": scn.name,

@@ -3,8 +3,8 @@
 Generated scene families (``c3bf_mj.families``) on both plants for all three
 robots: wherever a run makes contact, the avoidability oracle must say the
 contact was unavoidable (no manoeuvre on the control model would have kept the
-filter's margin); ``KNOWN_GAPS`` lists the scene where that fails today, with
-the reason measured, and an avoidable contact anywhere else fails the test. The same
+filter's margin, or, on MuJoCo, none that did also missed in the physics:
+``tests/test_plant_replay.py``). The same
 machinery can fail: with ``backup: none`` (the paper's pure C3BF) a head-on scan
 collides where the oracle says braking would have avoided it, and the oracle
 calls a stopped robot hit by a faster obstacle unavoidable.
@@ -17,14 +17,6 @@ import pytest
 from c3bf_mj.families import FAMILIES, ROBOTS, all_scenes
 from c3bf_mj.runner import run
 from c3bf_mj.scenario import parse_scenario
-
-#: (plant, scene label) -> why. The oracle finds that turning at the bound without braking (a
-#: swerve) clears this barrel by more than 1 cm on the unicycle model; the MuJoCo UGV, yawing at up
-#: to 1.5 rad/s at 1.5 m/s, slides sideways (0.2-0.3 m/s measured in steady turns at that rate)
-#: and touches it 1.4 mm deep. The unicycle has no lateral velocity, so neither sees the slide.
-KNOWN_GAPS = {
-    ("mujoco", "diff_drive_4x4-head_on_scan-clearance1.0-offset0.35"): "skid-steer sideslip in a swerve",
-}
 
 
 def _cases():
@@ -40,10 +32,6 @@ def _cases():
 CASES = list(_cases())
 
 
-def test_every_known_gap_is_a_generated_scene():
-    assert set(KNOWN_GAPS) <= {(c.values[1], c.values[4]) for c in CASES}
-
-
 @pytest.mark.parametrize("robot,plant,family,index,label", CASES)
 def test_no_avoidable_contact_in_generated_families(robot, plant, family, index, label):
     fs = all_scenes(robot, plant, "braking", (family,))[index]
@@ -52,8 +40,7 @@ def test_no_avoidable_contact_in_generated_families(robot, plant, family, index,
     assert s["complete"]
     if s["contacts"]:
         assert s["contact_avoidable"] in (True, False) and s["first_contact"]["obstacle"]
-        if s["contact_avoidable"]:
-            assert (plant, label) in KNOWN_GAPS, f"avoidable contact: {label} {s['min_clearance']} {s['first_contact']}"
+        assert s["contact_avoidable"] is False, f"avoidable contact: {label} {s['min_clearance']} {s['first_contact']}"
     else:
         assert s["contact_avoidable"] is None and s["first_contact"] is None
 

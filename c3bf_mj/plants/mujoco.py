@@ -223,6 +223,16 @@ class MujocoPlant(Plant):
         if self.step_log is not None:
             self.step_log.append((self.d.mocap_pos.copy(), self.d.mocap_quat.copy(), self.d.ctrl.copy()))
 
+    def snapshot(self) -> tuple:
+        """Everything ``restore`` needs to resume from this instant (between ``apply`` and the
+        next ``measure``): the physics data, the drive's command and integrator, the monitor."""
+        return copy.copy(self.d), copy.copy(self.drive), self._contacts, self._check_steps, self._measured
+
+    def restore(self, snap: tuple) -> None:
+        """Back to the instant of ``snapshot()`` (the snapshot stays usable)."""
+        d, drive, self._contacts, self._check_steps, self._measured = snap
+        self.d, self.drive = copy.copy(d), copy.copy(drive)
+
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name (empty when none)."""
         return {
