@@ -110,20 +110,21 @@ class Evasion:
         if t < self.retry_at:  # nothing verified a moment ago: follow the plan (if any) until then
             return self._follow(x_hat)
         now = self._extrapolated(obs, sensed, t)
-        clear = max(0.5 * self.margin, CLEAR)
         x1 = self._step(x_hat, u)
         t1 = t + self.dt
         order = [self.plan] if self.plan else []
         order += [n for n in NAMES if n not in order]
-        if footprint_clearance(self.spec, self.model, x1[None], now.states(t1).c[None], now.radius).min() > clear:
+        first = footprint_clearance(self.spec, self.model, x1[None], now.states(t1).c[None], now.radius).min()
+        for clear in sorted({max(self.margin, CLEAR), max(0.5 * self.margin, CLEAR)}, reverse=True):
+            if first > clear:
+                for name in order:
+                    if self._verified(now, name, x1, t1, horizon, swerve, clear):
+                        self.plan = name
+                        return None
             for name in order:
-                if self._verified(now, name, x1, t1, horizon, swerve, clear):
+                if self._verified(now, name, x_hat, t, horizon, swerve, clear):
                     self.plan = name
-                    return None
-        for name in order:
-            if self._verified(now, name, x_hat, t, horizon, swerve, clear):
-                self.plan = name
-                return manoeuvre_input(self.model, name, x_hat, self.dt), name
+                    return manoeuvre_input(self.model, name, x_hat, self.dt), name
         self.retry_at = t + RETRY_S
         return self._follow(x_hat)
 
