@@ -84,7 +84,8 @@ class Evasion:
               engaged: np.ndarray) -> tuple[np.ndarray, str] | None:
         """None to keep the filter's input u (m,), else the replacement input and its manoeuvre's
         name. ``engaged`` (k,) bool: obstacles whose cone the robot's velocity is in (h < 0), or
-        all when the QP could not meet its rows; only these wake the guard."""
+        all when the QP could not meet its rows; only these wake the guard. A plan must keep the
+        margin; only when neither u nor a fresh manoeuvre does is half of it (at least ``CLEAR``) enough."""
         if not (sensed & engaged).any():  # checked first: the common tick, no numpy beyond this
             self.plan = None
             return None
