@@ -104,3 +104,19 @@ def test_the_shipped_failure_scene_collides_and_its_twin_with_the_backup_does_no
         backed = run(load_scenario(folder / "unicycle_backup_stops.yaml").with_overrides(plant=plant)).summary
         assert pure["contacts"] > 0 and pure["contact_avoidable"] is True, plant
         assert backed["contacts"] == 0 and backed["min_clearance"] > 0.0, plant
+
+
+def test_the_car_keeps_clear_of_fast_traffic_in_the_physics():
+    """Found by a random search on MuJoCo: 15 crossing and oncoming obstacles at up to 0.83 m/s. While the
+    guard accepted plans that kept half the margin on the control model, the car was struck (avoidable:
+    braking early enough misses in the physics too); plans that keep the margin keep it clear. Without a
+    filter the car collides, so the scene does test something."""
+    from conftest import ROOT
+    from c3bf_mj.scenario import load_scenario
+
+    scn = load_scenario(ROOT / "tests" / "data" / "bicycle_fast_traffic.yaml")
+    assert scn.plant == "mujoco" and scn.filter.backup == "braking"
+    s = run(scn).summary
+    assert s["contacts"] == 0 and s["min_clearance"] > 0.0
+    bare = run(scn.with_overrides(filter_type="none")).summary
+    assert bare["contacts"] > 0 and bare["outcome"] == "collision"
