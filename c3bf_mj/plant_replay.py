@@ -10,7 +10,7 @@ drives tracking ``Trace.x_hat``: MuJoCo is deterministic, so the same physics st
 bit for bit) up to a candidate instant, and from there drives the manoeuvre through the
 same drives, its input computed from the plant's true state each tick, until the run's
 end. The manoeuvre avoids the contact in the physics if no physics step of that rest
-of the run penetrates an obstacle.
+of the run penetrates an obstacle (a physics failure under it does not confirm it).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ import copy
 import numpy as np
 
 from c3bf_mj.dynamics import ControlModel
+from c3bf_mj.errors import C3BFError
 from c3bf_mj.manoeuvres import REST, manoeuvre_input
 from c3bf_mj.obstacles import ObstacleField
 from c3bf_mj.perception import DelayLine
@@ -62,10 +63,14 @@ class PhysicsReplay:
                 if j > i and (meas.contact_steps or (meas.clearance.size and meas.clearance.min() < 0.0)):
                     return False
                 x = plant.state()
+                if not np.all(np.isfinite(x)):
+                    return False
                 if j == ticks or (j * dt >= still_after and all(abs(x[k]) < REST for k in limits)):
                     return True
                 plant.apply(self.delay.push(manoeuvre_input(model, name, x, dt)), j * dt, dt, x)
             return True
+        except (ArithmeticError, C3BFError):  # the physics failed under the manoeuvre: not confirmed
+            return False
         finally:
             plant.restore(snap)
             self.delay = delay
