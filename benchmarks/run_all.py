@@ -11,7 +11,8 @@ Writes ``results/benchmarks.md``. Figures (goals from the project's issues):
 - one MuJoCo run against physics alone (mj_step of the same model, the same substeps and the
   controls and obstacle poses that run produced, replayed in the same benchmark run): >= 0.55;
 - run with recording against without: <= 1.15;
-- sweep on 2 workers against 1: >= 1.8x;
+- sweep on 2 workers against 1: >= 1.8x, and >= 0.9 of the machine's own two-process ceiling
+  (the same work in one process alone against two at once, measured in the same run);
 - kinematic plant: >= 200 simulated s per wall s.
 Needs the ``bench`` extra (cvxopt) for the first figure.
 """
@@ -71,6 +72,43 @@ def sweep_speedup(runs: int):
     return times
 
 
+def _half_sweep(runs: int, barrier, results) -> None:
+    """One process of the ceiling: imports and a warm-up, then (after ``barrier``) the sweep's first
+    ``runs`` runs in-process; puts its wall time (s) on ``results``."""
+    from c3bf_mj.sweep import execute, load_sweep
+
+    _warm_up()
+    sw = load_sweep(ROOT / "scenarios" / "sweeps" / "unicycle_overtaking_mc.yaml")
+    with tempfile.TemporaryDirectory() as tmp:
+        if barrier is not None:
+            barrier.wait()
+        t0 = time.perf_counter()
+        execute(sw, Path(tmp), runs=runs, progress=False)
+        results.put(time.perf_counter() - t0)
+
+
+def two_process_ceiling(runs: int) -> tuple[float, float, float]:
+    """The machine's own two-process ceiling for the sweep's work: the same ``runs`` runs in one
+    process alone (t1), then in each of two processes at once (t2, the slower); the ceiling on a
+    2-worker speed-up is 2 t1 / t2 (2.0 on two free, equal cores). Returns (ceiling, t1, t2)."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    out = ctx.Queue()
+    one = ctx.Process(target=_half_sweep, args=(runs, None, out))
+    one.start()
+    t1 = out.get()
+    one.join()
+    barrier = ctx.Barrier(2)
+    procs = [ctx.Process(target=_half_sweep, args=(runs, barrier, out)) for _ in range(2)]
+    for p in procs:
+        p.start()
+    t2 = max(out.get() for _ in procs)
+    for p in procs:
+        p.join()
+    return 2.0 * t1 / t2, t1, t2
+
+
 def kinematic_rate(repeat: int) -> float:
     """Simulated s per wall s of unicycle_overtaking on the kinematic plant (median of ``repeat``)."""
     scn = load_scenario(ROOT / "scenarios" / "unicycle_overtaking.yaml").with_overrides(plant="kinematic")
@@ -120,10 +158,15 @@ def main() -> None:
     rows.append(("run with recording / without", f"{np.median(recorded) / np.median(plain):.3f}", "<= 1.15",
                  f"unicycle_overtaking on MuJoCo, {np.median(plain):.2f} s vs {np.median(recorded):.2f} s"))
     t = sweep_speedup(sweep_runs)
-    rows.append(("sweep 2 workers / 1 worker (speed-up)", f"{t['one'] / t['warm']:.2f}x", ">= 1.8x",
+    speedup = t["one"] / t["warm"]
+    rows.append(("sweep 2 workers / 1 worker (speed-up)", f"{speedup:.2f}x", ">= 1.8x",
                  f"unicycle_overtaking_mc on MuJoCo, {sweep_runs} runs x 2 filters: 1 worker {t['one']:.1f} s, "
                  f"2 workers of a running cluster {t['warm']:.1f} s; {t['one'] / t['two']:.2f}x "
                  f"({t['two']:.1f} s) with `--workers 2` starting its cluster"))
+    ceiling, t1, t2 = two_process_ceiling(sweep_runs // 2)
+    rows.append(("sweep speed-up / the machine's two-process ceiling", f"{speedup / ceiling:.2f}", ">= 0.9",
+                 f"ceiling {ceiling:.2f}x: the sweep's first {sweep_runs // 2} runs x 2 filters in one process alone "
+                 f"{t1:.1f} s, in each of two processes at once {t2:.1f} s (the slower); speed-up {speedup:.2f}x as above"))
     rate = kinematic_rate(reps)
     rows.append(("kinematic plant", f"{rate:.1f}", ">= 200", f"unicycle_overtaking: simulated s per wall s (median of {reps})"))
 

@@ -45,3 +45,13 @@ def test_plant_gap_replays_the_kinematic_inputs_on_mujoco():
     assert rep.shape == kin.trace.x[:, :2].shape
     assert bench.rms(kin.trace.x[:, :2], rep) < 0.05  # the car's open-loop model mismatch is centimetres
     assert np.all(np.isfinite(rep))
+
+
+def test_the_two_process_ceiling_is_measured_in_fresh_processes():
+    """Spawned processes import the script by its own name, as ``python benchmarks/run_all.py`` does."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        ceiling, t1, t2 = importlib.import_module("run_all").two_process_ceiling(1)
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    assert t1 > 0 and t2 > 0 and ceiling == 2 * t1 / t2
