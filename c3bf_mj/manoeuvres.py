@@ -51,6 +51,7 @@ def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: floa
     xs, ts, inputs, step = [], [], _input_scalar(model, name), model.step_scalar
     bounds = [(idx, float(lo), float(hi)) for idx, (lo, hi) in limits.items()]
     while t < t_end - 1e-9:
+        before = x
         x = list(step(x, inputs(x, dt), dt))
         for idx, lo, hi in bounds:  # min(max(v, lo), hi), spelt out
             v = x[idx]
@@ -61,6 +62,15 @@ def rollout(model: ControlModel, limits: dict, name: str, x: np.ndarray, t: floa
         xs.append(x)
         ts.append(t)
         if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
+            break
+        if x == before:  # a fixed point (inputs and step depend on x alone): every later step gives x again
+            rest = all(abs(x[idx]) < REST for idx in limits)
+            while t < t_end - 1e-9:
+                t += dt
+                xs.append(x)
+                ts.append(t)
+                if t >= still_after and rest:
+                    break
             break
     return np.array(xs, dtype=float).reshape(-1, model.n), np.array(ts)
 

@@ -309,3 +309,31 @@ def test_field_centres_equal_states_at_each_time():
     ])
     ts = np.linspace(0.0, 6.0, 37)
     np.testing.assert_array_equal(field.centres(ts), np.stack([field.states(t).c for t in ts]))
+
+
+@pytest.mark.parametrize("robot", ROBOT_KINDS)
+def test_a_manoeuvre_rollout_is_the_stepped_trajectory_after_rest_too(robot):
+    """``manoeuvres.rollout`` repeats a fixed point instead of stepping it (at rest among moving obstacles
+    the braking rollout runs on to t_end): every row must still be one step of the row before it."""
+    from c3bf_mj.manoeuvres import NAMES, _input_scalar, rollout
+
+    spec = load_robot(robot)
+    model, limits = spec.control_model(), spec.speed_limits()
+    rng = np.random.default_rng(3)
+    rested = 0
+    for _ in range(20):
+        x = random_state(model, rng)
+        for idx, (lo, hi) in limits.items():
+            x[idx] = min(max(x[idx], lo), hi)
+        for name in NAMES:
+            X, ts = rollout(model, limits, name, x, 0.0, 3.0, 0.05, np.inf)
+            assert ts.size == X.shape[0] and abs(ts[-1] - 3.0) < 1e-9
+            prev = tuple(x.tolist())
+            for row in X:
+                nxt = list(model.step_scalar(prev, _input_scalar(model, name)(prev, 0.05), 0.05))
+                for idx, (lo, hi) in limits.items():
+                    nxt[idx] = min(max(nxt[idx], lo), hi)
+                assert tuple(row.tolist()) == tuple(nxt)
+                prev = tuple(nxt)
+            rested += bool(np.all(X[-1] == X[-2]))
+    assert rested > 0  # some rollouts did come to rest, so the repeated rows were checked
