@@ -45,6 +45,8 @@ class Evasion:
         self.last: str | None = None  # the manoeuvre applied last (tried first)
         self.hopeless = False  # nothing cleared: no more rollouts until the backup holds again
         self.plan: str | None = None  # the manoeuvre that verified the last input (guard)
+        self.switch_at = np.inf  # s: when a swerve plan turns into braking
+        self.known: np.ndarray | None = None  # (k,) bool: the obstacles sensed when the plan was verified
         self.retry_at = -np.inf  # s: the guard's next try after nothing verified
 
     def reset(self) -> None:
@@ -85,7 +87,9 @@ class Evasion:
         """None to keep the filter's input u (m,), else the replacement input and its manoeuvre's
         name. ``engaged`` (k,) bool: obstacles whose cone the robot's velocity is in (h < 0), or
         all when the QP could not meet its rows; only these wake the guard. A plan must keep the
-        margin; only when neither u nor a fresh manoeuvre does is half of it (at least ``CLEAR``) enough."""
+        margin; only when neither u nor a fresh manoeuvre does is half of it (at least ``CLEAR``) enough.
+        Every plan ends at rest, verified for good: a swerve turns into braking once the engaged
+        obstacles have passed (the time is kept while the plan is), so the plan can be followed."""
         if not (sensed & engaged).any():  # checked first: the common tick, no numpy beyond this
             self.plan = None
             return None
@@ -109,41 +113,55 @@ class Evasion:
             self.plan = None  # no moving obstacle can reach the robot within the horizon
             return None
         if t < self.retry_at:  # nothing verified a moment ago: follow the plan (if any) until then
-            return self._follow(x_hat)
+            return self._follow(x_hat, t, sensed)
         now = self._extrapolated(obs, sensed, t)
         x1 = self._step(x_hat, u)
         t1 = t + self.dt
         order = [self.plan] if self.plan else []
         order += [n for n in NAMES if n not in order]
+        # a swerve plan keeps the time it turns into braking; a fresh one swerves until the engaged have passed
+        switch = lambda name, at: self.switch_at if name == self.plan else at + swerve  # noqa: E731
         first = footprint_clearance(self.spec, self.model, x1[None], now.states(t1).c[None], now.radius).min()
         for clear in sorted({max(self.margin, CLEAR), max(0.5 * self.margin, CLEAR)}, reverse=True):
             if first > clear:
                 for name in order:
-                    if self._verified(now, name, x1, t1, horizon, swerve, clear):
-                        self.plan = name
+                    if self._verified(now, name, x1, t1, horizon, switch(name, t), clear):
+                        self.plan, self.switch_at, self.known = name, switch(name, t), sensed.copy()
                         return None
             for name in order:
-                if self._verified(now, name, x_hat, t, horizon, swerve, clear):
-                    self.plan = name
-                    return manoeuvre_input(self.model, name, x_hat, self.dt), name
+                if self._verified(now, name, x_hat, t, horizon, switch(name, t), clear):
+                    self.plan, self.switch_at, self.known = name, switch(name, t), sensed.copy()
+                    return self._follow(x_hat, t, sensed)
         self.retry_at = t + RETRY_S
-        return self._follow(x_hat)
+        return self._follow(x_hat, t, sensed)
 
-    def _follow(self, x_hat: np.ndarray) -> tuple[np.ndarray, str] | None:
-        """Nothing verified: a braking plan verified before (at rest for good, so still clear while
-        the obstacles keep their velocities) goes on; a swerve (verified for a horizon only) does not."""
-        if self.plan is None or self.plan.startswith("swerve"):
-            self.plan = None
+    def _follow(self, x_hat: np.ndarray, t: float, sensed: np.ndarray) -> tuple[np.ndarray, str] | None:
+        """The plan's input; a swerve turns into braking at its switch time. Every plan was verified to
+        rest and for good, so it stays clear while the obstacles keep their velocities; a swerve does
+        not go on once an obstacle was sensed after its verification (it may carry the robot there)."""
+        if self.plan is not None and self.plan.startswith("swerve") and t >= self.switch_at - 1e-9:
+            self.plan = "brake"
+        if self.plan is None:
+            return None
+        if self.plan.startswith("swerve") and sensed is not None and (sensed & ~self.known).any():
+            self.plan = None  # obstacles sensed since the swerve was verified: it does not go on
             return None
         return manoeuvre_input(self.model, self.plan, x_hat, self.dt), self.plan
 
-    def _verified(self, now: ObstacleField, name: str, x: np.ndarray, t: float, horizon: float, swerve: float,
+    def _verified(self, now: ObstacleField, name: str, x: np.ndarray, t: float, horizon: float, switch_at: float,
                   clear: float) -> bool:
-        """Manoeuvre ``name`` from (x, t) stays clear of ``now``: a swerve for ``swerve`` s, a braking
-        manoeuvre until rest (within ``horizon`` s) and then for good (no moving obstacle's line
-        comes within reach of the robot at rest)."""
+        """Manoeuvre ``name`` from (x, t) stays clear of ``now`` until the robot is at rest (braking
+        within ``horizon`` s) and then for good (no moving obstacle's line comes within reach of the
+        robot at rest): a swerve until ``switch_at`` (s) and braking from there, a braking manoeuvre
+        from the start."""
         if name.startswith("swerve"):
-            return stays_clear(self.spec, self.model, now, name, x, t, t + swerve, self.dt, clear)
+            end = clear_until(self.spec, self.model, now, name, x, t, switch_at, self.dt, clear)
+            if end is None:
+                return False
+            x, t = end
+            name = "brake"
+            speed = float(np.linalg.norm(self.model.translational_velocity(x)[0]))
+            horizon = speed / self.model.braking_deceleration + EXTRA_S
         end = clear_until(self.spec, self.model, now, name, x, t, t + horizon, self.dt, clear)
         if end is None:
             return False

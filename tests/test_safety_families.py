@@ -123,14 +123,16 @@ def test_the_car_keeps_clear_of_fast_traffic_in_the_physics():
 
 
 @pytest.mark.parametrize("plant", ["kinematic", "mujoco"])
-def test_the_known_gap_in_oncoming_traffic_is_still_a_gap(plant):
-    """``tests/data/known_gaps/``: a scene where the guard still lets the car be struck although a swerve
-    seconds earlier would have escaped (found by a random search; issue 9 stays open for it). When a change
-    fixes it, this test fails: move the scene to the regression tests above."""
+def test_the_car_escapes_oncoming_traffic_it_was_struck_in(plant):
+    """Found by a random search: the car was struck by an oncoming obstacle while backing away, on both
+    plants, where a swerve seconds earlier escapes; the guard's swerve plans were verified for a horizon
+    only and were dropped when nothing verified. Swerve-then-brake plans verified for good keep it clear;
+    without a filter it collides."""
     from conftest import ROOT
     from c3bf_mj.scenario import load_scenario
 
-    scn = load_scenario(ROOT / "tests" / "data" / "known_gaps" / "bicycle_oncoming_traffic.yaml").with_overrides(plant=plant)
+    scn = load_scenario(ROOT / "tests" / "data" / "bicycle_oncoming_traffic.yaml").with_overrides(plant=plant)
     s = run(scn).summary
-    assert s["outcome"] == "struck" and s["contact_avoidable"] is True
-    assert s["first_contact"]["obstacle"] == "oncoming_001" and s["first_contact"]["avoidable_by"] == "swerve_right"
+    assert s["contacts"] == 0 and s["min_clearance"] > 0.0
+    bare = run(scn.with_overrides(filter_type="none")).summary
+    assert bare["contacts"] > 0

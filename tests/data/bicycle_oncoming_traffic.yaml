@@ -1,8 +1,8 @@
 name: bicycle_oncoming_traffic
-description: 'Known gap (issue 9), found by a random search: among 11 seeded obstacles the car slows down
-  and is struck by an oncoming one at t = 7.8 s (kinematic) / 8.0 s (MuJoCo) while backing away; a swerve
-  from t = 1.94 s would have escaped, on both plants. The guard verifies swerve plans for a finite horizon
-  only and stops following them when nothing verifies, so here it loses its way out.'
+description: 'Found by a random search: among 11 seeded obstacles the car slowed down and was struck by
+  an oncoming one while backing away, on both plants, where a swerve seconds earlier escapes. The guard
+  then verified swerve plans for a finite horizon only; with swerve-then-brake plans verified to rest
+  for good it passes.'
 robot: ackermann_1_10
 duration: 12.0
 initial:
