@@ -143,7 +143,7 @@ class Evasion:
             self.plan = "brake"
         if self.plan is None:
             return None
-        if self.plan.startswith("swerve") and sensed is not None and (sensed & ~self.known).any():
+        if self.plan.startswith("swerve") and (sensed & ~self.known).any():
             self.plan = None  # obstacles sensed since the swerve was verified: it does not go on
             return None
         return manoeuvre_input(self.model, self.plan, x_hat, self.dt), self.plan
