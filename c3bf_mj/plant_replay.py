@@ -34,7 +34,7 @@ class PhysicsReplay:
     def __init__(self, scn, spec: RobotSpec, model: ControlModel, tr: Trace, field: ObstacleField):
         from c3bf_mj.runner import make_plant  # the runner imports the summary, which imports this
 
-        self.scn, self.spec, self.model, self.tr, self.field = scn, spec, model, tr, field
+        self.spec, self.model, self.tr, self.field = spec, model, tr, field
         self.plant = make_plant(scn, spec, model, spec.vehicle.initial_state(scn.initial), field)
         self.delay = DelayLine(scn.delay_ticks(scn.actuation.delay), np.zeros(model.m))
         self.dt = 1.0 / scn.control_hz

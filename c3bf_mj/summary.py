@@ -38,7 +38,10 @@ def summarize(scn: Scenario, spec: RobotSpec, model: ControlModel, tr: Trace, wa
     infeasible = np.isin(tr.status, [int(s) for s in INFEASIBLE])
     confirm = None
     if scn.plant == "mujoco" and tr.contact_steps.any():  # the model's verdict, checked in the physics
-        confirm = PhysicsReplay(scn, spec, model, tr, field).avoids
+        replay = functools.cache(lambda: PhysicsReplay(scn, spec, model, tr, field))  # built on the first witness
+
+        def confirm(i: int, name: str) -> bool:
+            return replay().avoids(i, name)
     verdict = judge_contact(spec, model, tr, field, scn.control_hz, scn.filter.margin, confirm)
     route = judge_route(scn)
     v_des = scn.reference.v_des
