@@ -24,6 +24,8 @@ from c3bf_mj.robots import RobotSpec
 NAMES = ("brake", "brake_left", "brake_right", "swerve_left", "swerve_right")
 REST = 1e-3  # m/s (and rad/s): at rest
 FIRST_WINDOW = 8  # control periods: the first window of ``stays_clear``'s rollout
+#: ``clear_until`` runs the compiled kernel where it can (``manoeuvre_kernel``; False: Python alone)
+COMPILED = True
 
 
 def manoeuvre_input(model: ControlModel, name: str, x: np.ndarray, dt: float) -> np.ndarray:
@@ -108,6 +110,10 @@ def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
     if len(field) == 0:
         return x, t
     limits, still_after, steps = spec.speed_limits(), field.moving_until(), FIRST_WINDOW
+    if COMPILED and field.linear_motion() is not None:
+        args = _kernel_args(spec, model, field, limits)
+        if args is not None:
+            return _clear_until_compiled(args, name, x, t, t_end, dt, still_after, clear, exact, limits)
     while t < t_end - 1e-9:
         X, ts = rollout(model, limits, name, x, t, min(t + steps * dt, t_end), dt, still_after)
         if X.shape[0] == 0:
@@ -121,3 +127,37 @@ def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
         if t >= still_after and all(abs(x[idx]) < REST for idx in limits):
             return x, t  # at rest: where ``rollout`` itself stops
     return x, t
+
+
+def _kernel_args(spec: RobotSpec, model: ControlModel, field: ObstacleField, limits: dict) -> tuple | None:
+    """The compiled kernel's arguments for this robot and field but the manoeuvre, or None
+    (a model without a kernel)."""
+    from c3bf_mj import manoeuvre_kernel  # Numba loads with the first rollout
+
+    margs = manoeuvre_kernel.model_args(model)
+    if margs is None:
+        return None
+    fp = spec.footprint
+    lo, hi = fp.vertices.min(axis=0).tolist(), fp.vertices.max(axis=0).tolist()
+    c0, v = field.linear_motion()
+    idx = np.array(list(limits), dtype=np.int64)
+    bounds = np.array(list(limits.values()), dtype=float).reshape(-1, 2)
+    return (manoeuvre_kernel, margs, idx, np.ascontiguousarray(bounds[:, 0]), np.ascontiguousarray(bounds[:, 1]),
+            (lo[0], lo[1], hi[0], hi[1]), float(fp.radius), c0, v, np.ascontiguousarray(field.radius, dtype=float))
+
+
+def _clear_until_compiled(args, name, x, t, t_end, dt, still_after, clear, exact, limits):
+    """``clear_until`` by the kernel; at a step that does not clear, ``exact`` (if given) decides in
+    Python and the rollout resumes from that step (it depends on the state and time alone)."""
+    kernel, margs, idx, lim_lo, lim_hi, box, fr, c0, v, radii = args
+    code, side = kernel.manoeuvre_code(name)
+    t, t_end, dt, clear, still_after = float(t), float(t_end), float(dt), float(clear), float(still_after)
+    while True:
+        bad, x, t = kernel.clear_until(*margs, code, side, x, t, t_end, dt, still_after, idx, lim_lo, lim_hi, box, fr,
+                                       c0, v, radii, clear)
+        if not bad:
+            return x, t
+        if exact is None or not exact(x, t).min() > clear:
+            return None
+        if t >= still_after and all(abs(x[i]) < REST for i in limits):
+            return x, t

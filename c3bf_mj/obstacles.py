@@ -181,6 +181,9 @@ class ObstacleField:
             else:
                 self._other.append(i)
         self._fixed_yaw = not self._other
+        self._c0_ro, self._v_ro = self._c0.copy(), self._v.copy()
+        for a in (self._c0_ro, self._v_ro):
+            a.setflags(write=False)
         #: True when no obstacle's yaw changes with time (no waypoint motions)
         self.fixed_yaw = self._fixed_yaw
         self._yaw0 = np.array([o.yaw(0.0) for o in self.obstacles], dtype=float)
@@ -194,6 +197,13 @@ class ObstacleField:
 
     def __len__(self) -> int:
         return len(self.obstacles)
+
+    def linear_motion(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(c0, v) (k, 2): every centre is ``c0 + v t`` (static or constant-velocity obstacles,
+        read-only arrays), else None."""
+        if self._other:
+            return None
+        return self._c0_ro, self._v_ro
 
     def moving_until(self) -> float:
         """Time (s) after which no obstacle moves (inf if one never stops)."""

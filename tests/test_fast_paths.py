@@ -337,3 +337,71 @@ def test_a_manoeuvre_rollout_is_the_stepped_trajectory_after_rest_too(robot):
                 prev = tuple(nxt)
             rested += bool(np.all(X[-1] == X[-2]))
     assert rested > 0  # some rollouts did come to rest, so the repeated rows were checked
+
+
+def _random_field(rng, k):
+    """k circles within 3 m, some static, the rest at constant velocity up to 1 m/s."""
+    from c3bf_mj.obstacles import ConstantVelocity
+
+    obstacles = []
+    for i in range(k):
+        pos = tuple(rng.uniform(-3.0, 3.0, 2).tolist())
+        motion = Static(pos) if rng.random() < 0.3 else ConstantVelocity(pos, tuple(rng.uniform(-1.0, 1.0, 2).tolist()))
+        obstacles.append(Obstacle(f"o{i}", Circle(float(rng.uniform(0.1, 0.5))), motion))
+    return ObstacleField(obstacles)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_the_compiled_rollout_is_the_python_rollout(robot, monkeypatch):
+    """``manoeuvres.clear_until`` by the Numba kernel and by Python: the same answer, the same last state
+    and time bit for bit, with and without an ``exact`` re-check (the kernel resumes after each step
+    it passes), on both the box and the coupled input sets of the unicycle."""
+    import c3bf_mj.manoeuvres as mv
+    from c3bf_mj.dynamics import Unicycle
+
+    spec = load_robot(robot)
+    base = spec.control_model(heading=0.4)
+    models = [base]
+    if isinstance(base, Unicycle):
+        models.append(Unicycle(base.l, -base.u_max, base.u_max, coupled=not base.coupled))
+    rng = np.random.default_rng(7)
+    outcomes, rechecked = set(), 0
+
+    def exact(x, t):  # a deterministic stand-in for the real shapes: 4 cm more room than the circles
+        nonlocal rechecked
+        rechecked += 1
+        return mv.footprint_clearance(spec, model, x[None], field.centres([t]), field.radius)[0] + 0.04
+
+    for model in models:
+        for _ in range(40):
+            field = _random_field(rng, int(rng.integers(1, 6)))
+            x = random_state(model, rng)
+            t, t_end, clear = float(rng.uniform(0.0, 2.0)), float(rng.uniform(0.3, 4.0)), float(rng.choice([0.0, 0.1]))
+            for name in mv.NAMES:
+                for check in (None, exact):
+                    answers = []
+                    for compiled in (False, True):
+                        monkeypatch.setattr(mv, "COMPILED", compiled)
+                        answers.append(mv.clear_until(spec, model, field, name, x, t, t + t_end, 0.05, clear, check))
+                    py, nb = answers
+                    assert (py is None) == (nb is None), (name, x)
+                    if py is not None:
+                        assert py[1] == nb[1] and np.array_equal(py[0], nb[0]), (name, x, py, nb)
+                    outcomes.add(py is None)
+    assert outcomes == {True, False} and rechecked > 0  # both answers, and the exact path, were exercised
+
+
+def test_the_compiled_rollout_is_used_only_where_it_applies():
+    """A registered robot's own model (a subclass) and a field with waypoint motions take the Python path."""
+    from c3bf_mj import manoeuvre_kernel
+    from c3bf_mj.dynamics import Unicycle
+    from c3bf_mj.obstacles import Waypoints
+
+    class Tuned(Unicycle):
+        pass
+
+    assert manoeuvre_kernel.model_args(Unicycle(0.1, [-1, -1], [1, 1])) is not None
+    assert manoeuvre_kernel.model_args(Tuned(0.1, [-1, -1], [1, 1])) is None
+    field = ObstacleField([Obstacle("w", Circle(0.2), Waypoints(((0.0, 0.0, 0.0), (1.0, 1.0, 0.0))))])
+    assert field.linear_motion() is None
+    assert _random_field(np.random.default_rng(0), 3).linear_motion() is not None

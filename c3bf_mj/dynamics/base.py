@@ -173,21 +173,14 @@ class ControlModel(ABC):
         """``swerve_input`` on a float tuple (n,) -> (m,)."""
         if type(self).swerve_input is not ControlModel.swerve_input:
             return tuple(self.swerve_input(np.array(x), dt, side).tolist())
-        u = [0.0] * self.m
-        u[1] = self._hi[1] if side > 0 else self._lo[1]
-        return tuple(u)
+        return swerve_floats(side, self._lo, self._hi) + (0.0,) * (self.m - 2)
 
     def turn_input_scalar(self, x: tuple, dt: float, side: float) -> tuple:
         """``turn_input`` on a float tuple (n,) -> (m,), operation for operation."""
         if type(self).turn_input is not ControlModel.turn_input:
             return tuple(self.turn_input(np.array(x), dt, side).tolist())
-        u = list(self.brake_input_scalar(x, dt))
-        if self.coupled:
-            u[0] = min(max(u[0], -0.5 * self._hi[0]), 0.5 * self._hi[0])
-            u[1] = side * self._hi[1] * (1.0 - abs(u[0]) / self._hi[0])
-            return tuple(u)
-        u[1] = self._hi[1] if side > 0 else self._lo[1]
-        return tuple(u)
+        u = self.brake_input_scalar(x, dt)
+        return turn_floats(u, side, self._lo, self._hi, self.coupled) + tuple(u[2:])
 
     def pose(self, x: np.ndarray) -> tuple[float, float, float]:
         """(x, y, theta) of the body frame; theta is 0 for models without heading."""
@@ -263,3 +256,19 @@ class ControlModel(ABC):
 def wrap_angle(a: float) -> float:
     """Wrap an angle (rad) to [-pi, pi)."""
     return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+# -- the shared manoeuvre inputs in plain floats (``manoeuvre_kernel`` compiles these same functions)
+def swerve_floats(side, lo, hi):
+    """``ControlModel.swerve_input`` of two inputs in floats: (0, the second input's bound on ``side``)."""
+    return 0.0, (hi[1] if side > 0 else lo[1])
+
+
+def turn_floats(u, side, lo, hi, coupled):
+    """``ControlModel.turn_input`` of two inputs in floats from the braking input u (2,)."""
+    if coupled:
+        u0 = u[0]
+        u0 = -0.5 * hi[0] if -0.5 * hi[0] > u0 else u0  # min(max(u0, -hi0 / 2), hi0 / 2)
+        u0 = 0.5 * hi[0] if 0.5 * hi[0] < u0 else u0
+        return u0, side * hi[1] * (1.0 - abs(u0) / hi[0])
+    return u[0], (hi[1] if side > 0 else lo[1])

@@ -72,6 +72,13 @@ class Bicycle(ControlModel):
         c, s = math.cos(th), math.sin(th)
         return (v * c + -v * s * beta, v * s + v * c * beta, 0.0 + v / self.l_r * beta, 0.0 + u[0])
 
+    def step_scalar(self, x, u, dt):
+        """``ControlModel.step_scalar``, operation for operation (``step_floats``)."""
+        return step_floats(x, u, dt, self.l_r)
+
+    def brake_input_scalar(self, x, dt):
+        return brake_floats(x, dt, self._lo, self._hi)
+
     def kinematics(self, x):
         xs = tuple(x.tolist()) if isinstance(x, np.ndarray) else tuple(x)
         px, py, th, v = xs
@@ -98,3 +105,38 @@ class Bicycle(ControlModel):
 
     def brake_input(self, x, dt):
         return self.clip(np.array([-x[3] / dt, 0.0]))
+
+
+# -- the model in plain floats: x, u float sequences, only ``math``, so ``manoeuvre_kernel`` compiles
+# these same functions
+def step_floats(x, u, dt, l_r):
+    """One RK4 step (dt s) of u from x (4,) -> (4,): ``ControlModel.step_scalar`` with ``xdot_scalar``
+    inlined, operation for operation (the same numbers)."""
+    px, py, th, v = x[0], x[1], x[2], x[3]
+    a, beta = u[0], u[1]
+    h = 0.5 * dt
+    c, s = math.cos(th), math.sin(th)
+    k10, k11, k12, k13 = v * c + -v * s * beta, v * s + v * c * beta, 0.0 + v / l_r * beta, 0.0 + a
+    th2, v2 = th + h * k12, v + h * k13
+    c, s = math.cos(th2), math.sin(th2)
+    k20, k21, k22, k23 = v2 * c + -v2 * s * beta, v2 * s + v2 * c * beta, 0.0 + v2 / l_r * beta, 0.0 + a
+    th3, v3 = th + h * k22, v + h * k23
+    c, s = math.cos(th3), math.sin(th3)
+    k30, k31, k32, k33 = v3 * c + -v3 * s * beta, v3 * s + v3 * c * beta, 0.0 + v3 / l_r * beta, 0.0 + a
+    th4, v4 = th + dt * k32, v + dt * k33
+    c, s = math.cos(th4), math.sin(th4)
+    k40, k41, k42, k43 = v4 * c + -v4 * s * beta, v4 * s + v4 * c * beta, 0.0 + v4 / l_r * beta, 0.0 + a
+    w = dt / 6.0
+    th_next = th + w * (k12 + 2.0 * k22 + 2.0 * k32 + k42)
+    return (px + w * (k10 + 2.0 * k20 + 2.0 * k30 + k40),
+            py + w * (k11 + 2.0 * k21 + 2.0 * k31 + k41),
+            (th_next + math.pi) % (2.0 * math.pi) - math.pi,  # wrap_angle
+            v + w * (k13 + 2.0 * k23 + 2.0 * k33 + k43))
+
+
+def brake_floats(x, dt, lo, hi):
+    """``Bicycle.brake_input`` in floats: clip((-v / dt, 0)) to the bounds lo, hi (2,)."""
+    t0, t1 = -x[3] / dt, 0.0
+    t0 = lo[0] if lo[0] > t0 else t0
+    t1 = lo[1] if lo[1] > t1 else t1
+    return (hi[0] if hi[0] < t0 else t0), (hi[1] if hi[1] < t1 else t1)

@@ -25,6 +25,8 @@ class PointMass(ControlModel):
         super().__init__(u_min, u_max)
         self.heading = float(heading)
         self._e = np.array([np.cos(heading), np.sin(heading)])
+        self._e_floats = tuple(self._e.tolist())
+        self._u_top = float(np.max(self.u_max))  # the largest bound, m/s^2 (the turns' lateral push)
 
     def f(self, x):
         return np.array([x[2], x[3], 0.0, 0.0])
@@ -88,5 +90,58 @@ class PointMass(ControlModel):
         e = self._e
         return self.clip(np.array([-e[1], e[0]]) * side * float(np.max(self.u_max)))
 
+    def step_scalar(self, x, u, dt):
+        """``ControlModel.step_scalar``, operation for operation (``step_floats``)."""
+        return step_floats(x, u, dt)
+
+    def brake_input_scalar(self, x, dt):
+        return brake_floats(x, dt, self._lo, self._hi)
+
+    def turn_input_scalar(self, x, dt, side):
+        return turn_floats(x, dt, side, self._lo, self._hi, self._e_floats, self._u_top)
+
+    def swerve_input_scalar(self, x, dt, side):
+        return swerve_floats(side, self._lo, self._hi, self._e_floats, self._u_top)
+
     def pose(self, x):
         return float(x[0]), float(x[1]), self.heading
+
+
+# -- the model in plain floats: x, u float sequences, only ``math``, so ``manoeuvre_kernel`` compiles
+# these same functions. lo, hi: the input bounds (2,); e: the heading's unit vector (2,); top: max(hi)
+def step_floats(x, u, dt):
+    """One RK4 step (dt s) of u from x (4,) -> (4,): ``ControlModel.step_scalar``'s numbers."""
+    px, py, vx, vy = x[0], x[1], x[2], x[3]
+    a0, a1 = 0.0 + u[0], 0.0 + u[1]
+    h = 0.5 * dt
+    vx2, vy2 = vx + h * a0, vy + h * a1  # the velocities of x + h k1, x + h k2, x + dt k3
+    vx3, vy3 = vx + h * a0, vy + h * a1
+    vx4, vy4 = vx + dt * a0, vy + dt * a1
+    w = dt / 6.0
+    return (px + w * (vx + 2.0 * vx2 + 2.0 * vx3 + vx4), py + w * (vy + 2.0 * vy2 + 2.0 * vy3 + vy4),
+            vx + w * (a0 + 2.0 * a0 + 2.0 * a0 + a0), vy + w * (a1 + 2.0 * a1 + 2.0 * a1 + a1))
+
+
+def brake_floats(x, dt, lo, hi):
+    """``PointMass.brake_input`` in floats."""
+    t0, t1 = -x[2] / dt, -x[3] / dt
+    t0 = lo[0] if lo[0] > t0 else t0
+    t1 = lo[1] if lo[1] > t1 else t1
+    return (hi[0] if hi[0] < t0 else t0), (hi[1] if hi[1] < t1 else t1)
+
+
+def turn_floats(x, dt, side, lo, hi, e, top):
+    """``PointMass.turn_input`` in floats."""
+    t0 = -x[2] / dt + -e[1] * side * top * 2.0
+    t1 = -x[3] / dt + e[0] * side * top * 2.0
+    t0 = lo[0] if lo[0] > t0 else t0
+    t1 = lo[1] if lo[1] > t1 else t1
+    return (hi[0] if hi[0] < t0 else t0), (hi[1] if hi[1] < t1 else t1)
+
+
+def swerve_floats(side, lo, hi, e, top):
+    """``PointMass.swerve_input`` in floats."""
+    t0, t1 = -e[1] * side * top, e[0] * side * top
+    t0 = lo[0] if lo[0] > t0 else t0
+    t1 = lo[1] if lo[1] > t1 else t1
+    return (hi[0] if hi[0] < t0 else t0), (hi[1] if hi[1] < t1 else t1)

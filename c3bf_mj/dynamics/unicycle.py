@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from c3bf_mj.dynamics.base import ControlModel, Kinematics, wrap_angle
+from c3bf_mj.dynamics.base import ControlModel, Kinematics
 
 _G = ((0.0, 0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 0.0, 1.0))
 
@@ -85,20 +85,7 @@ class Unicycle(ControlModel):
 
     def step_scalar(self, x, u, dt):
         """``ControlModel.step_scalar`` with ``xdot_scalar`` inlined (the same operations, the same numbers)."""
-        px, py, th, v, w = x
-        a, al = u[0], u[1]
-        h, cos, sin = 0.5 * dt, math.cos, math.sin
-        v2, w2 = v + h * a, w + h * al  # = the states of x + h k1 and x + h k2
-        th2 = th + h * w
-        th3 = th + h * w2
-        v4, w4 = v + dt * a, w + dt * al
-        th4 = th + dt * w2
-        c = dt / 6.0
-        return (px + c * (v * cos(th) + 2.0 * (v2 * cos(th2)) + 2.0 * (v2 * cos(th3)) + v4 * cos(th4)),
-                py + c * (v * sin(th) + 2.0 * (v2 * sin(th2)) + 2.0 * (v2 * sin(th3)) + v4 * sin(th4)),
-                wrap_angle(th + c * (w + 2.0 * w2 + 2.0 * w2 + w4)),
-                v + c * (a + 2.0 * a + 2.0 * a + a),
-                w + c * (al + 2.0 * al + 2.0 * al + al))
+        return step_floats(x, u, dt)
 
     def reference_velocities(self, X):
         th, v, w = X[:, 2], X[:, 3], X[:, 4]
@@ -146,25 +133,48 @@ class Unicycle(ControlModel):
 
     def brake_input_scalar(self, x, dt):
         """``brake_input`` in floats, operation for operation."""
-        t0, t1 = -x[3] / dt, -x[4] / dt
-        (lo0, lo1), (hi0, hi1) = self._lo, self._hi
-        if not self.coupled:  # min(max(t, lo), hi), spelt out (this runs per rollout step)
-            t0 = lo0 if lo0 > t0 else t0
-            t1 = lo1 if lo1 > t1 else t1
-            return (hi0 if hi0 < t0 else t0), (hi1 if hi1 < t1 else t1)
-        n0, n1 = abs(t0) / hi0, abs(t1) / hi1
-        n0, n1 = (1.0 if 1.0 < n0 else n0), (1.0 if 1.0 < n1 else n1)
-        s0, s1 = (0.5 if 0.5 < n0 else n0), (0.5 if 0.5 < n1 else n1)
-        rest = 1.0 - (s0 + s1)
-        if n0 > s0:  # min(n, s + rest)
-            s0 = s0 + rest * 1.0
-            s0 = s0 if s0 < n0 else n0
-        if n1 > s1:
-            s1 = s1 + rest * 1.0
-            s1 = s1 if s1 < n1 else n1
-        return _sign(t0) * s0 * hi0, _sign(t1) * s1 * hi1
+        return brake_floats(x, dt, self._lo, self._hi, self.coupled)
 
 
-def _sign(a: float) -> float:
-    """np.sign of a float."""
-    return 1.0 if a > 0.0 else -1.0 if a < 0.0 else 0.0
+# -- the model in plain floats: x, u float sequences (tuples, lists or arrays), only ``math``, so
+# ``manoeuvre_kernel`` compiles these same functions
+def step_floats(x, u, dt):
+    """One RK4 step (dt s) of u from x (5,) -> (5,) in floats: ``Unicycle.step``'s numbers."""
+    px, py, th, v, w = x[0], x[1], x[2], x[3], x[4]
+    a, al = u[0], u[1]
+    h, cos, sin = 0.5 * dt, math.cos, math.sin
+    v2, w2 = v + h * a, w + h * al  # = the states of x + h k1 and x + h k2
+    th2 = th + h * w
+    th3 = th + h * w2
+    v4, w4 = v + dt * a, w + dt * al
+    th4 = th + dt * w2
+    c = dt / 6.0
+    th_next = th + c * (w + 2.0 * w2 + 2.0 * w2 + w4)
+    return (px + c * (v * cos(th) + 2.0 * (v2 * cos(th2)) + 2.0 * (v2 * cos(th3)) + v4 * cos(th4)),
+            py + c * (v * sin(th) + 2.0 * (v2 * sin(th2)) + 2.0 * (v2 * sin(th3)) + v4 * sin(th4)),
+            (th_next + math.pi) % (2.0 * math.pi) - math.pi,  # wrap_angle
+            v + c * (a + 2.0 * a + 2.0 * a + a),
+            w + c * (al + 2.0 * al + 2.0 * al + al))
+
+
+def brake_floats(x, dt, lo, hi, coupled):
+    """``Unicycle.brake_input`` in floats -> (a, alpha); lo, hi the input bounds (2,)."""
+    t0, t1 = -x[3] / dt, -x[4] / dt
+    lo0, lo1, hi0, hi1 = lo[0], lo[1], hi[0], hi[1]
+    if not coupled:  # min(max(t, lo), hi), spelt out (this runs per rollout step)
+        t0 = lo0 if lo0 > t0 else t0
+        t1 = lo1 if lo1 > t1 else t1
+        return (hi0 if hi0 < t0 else t0), (hi1 if hi1 < t1 else t1)
+    n0, n1 = abs(t0) / hi0, abs(t1) / hi1
+    n0, n1 = (1.0 if 1.0 < n0 else n0), (1.0 if 1.0 < n1 else n1)
+    s0, s1 = (0.5 if 0.5 < n0 else n0), (0.5 if 0.5 < n1 else n1)
+    rest = 1.0 - (s0 + s1)
+    if n0 > s0:  # min(n, s + rest)
+        s0 = s0 + rest * 1.0
+        s0 = s0 if s0 < n0 else n0
+    if n1 > s1:
+        s1 = s1 + rest * 1.0
+        s1 = s1 if s1 < n1 else n1
+    sign0 = 1.0 if t0 > 0.0 else -1.0 if t0 < 0.0 else 0.0  # np.sign
+    sign1 = 1.0 if t1 > 0.0 else -1.0 if t1 < 0.0 else 0.0
+    return sign0 * s0 * hi0, sign1 * s1 * hi1
