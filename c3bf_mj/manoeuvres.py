@@ -132,18 +132,33 @@ def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
 def _kernel_args(spec: RobotSpec, model: ControlModel, field: ObstacleField, limits: dict) -> tuple | None:
     """The compiled kernel's arguments for this robot and field but the manoeuvre, or None
     (a model without a kernel)."""
+    robot = _ROBOT_ARGS.get(id(model))
+    if robot is None or robot[0] is not model or robot[1] is not spec:
+        if len(_ROBOT_ARGS) > 64:  # one entry per run's model: a long sweep in one process stays small
+            _ROBOT_ARGS.clear()
+        robot = _ROBOT_ARGS[id(model)] = (model, spec, *_robot_args(spec, model, limits))
+    if robot[2] is None:
+        return None
+    c0, v = field.linear_motion()
+    return (*robot[2:], c0, v, np.ascontiguousarray(field.radius, dtype=float))
+
+
+#: id(model) -> (model, spec, its kernel arguments): one robot's arguments are the same on every call
+_ROBOT_ARGS: dict[int, tuple] = {}
+
+
+def _robot_args(spec: RobotSpec, model: ControlModel, limits: dict) -> tuple:
     from c3bf_mj import manoeuvre_kernel  # Numba loads with the first rollout
 
     margs = manoeuvre_kernel.model_args(model)
     if margs is None:
-        return None
+        return (None,)
     fp = spec.footprint
     lo, hi = fp.vertices.min(axis=0).tolist(), fp.vertices.max(axis=0).tolist()
-    c0, v = field.linear_motion()
     idx = np.array(list(limits), dtype=np.int64)
     bounds = np.array(list(limits.values()), dtype=float).reshape(-1, 2)
     return (manoeuvre_kernel, margs, idx, np.ascontiguousarray(bounds[:, 0]), np.ascontiguousarray(bounds[:, 1]),
-            (lo[0], lo[1], hi[0], hi[1]), float(fp.radius), c0, v, np.ascontiguousarray(field.radius, dtype=float))
+            (lo[0], lo[1], hi[0], hi[1]), float(fp.radius))
 
 
 def _clear_until_compiled(args, name, x, t, t_end, dt, still_after, clear, exact, limits):
