@@ -13,7 +13,9 @@ Writes ``results/benchmarks.md``. Figures (goals from the project's issues):
 - run with recording against without: <= 1.15;
 - sweep on 2 workers against 1: >= 1.8x, and >= 0.9 of the machine's own two-process ceiling
   (the same work in one process alone against two at once, measured in the same run);
-- kinematic plant: >= 200 simulated s per wall s.
+- kinematic plant: >= 200 simulated s per wall s;
+- whole runs with the guard's rollouts compiled against Python (``guard_kernel.py``; no goal set:
+  the speed-up it brings, the summaries equal).
 Needs the ``bench`` extra (cvxopt) for the first figure.
 """
 
@@ -35,6 +37,7 @@ sys.path.insert(0, str(HERE))
 
 import density_tick  # noqa: E402
 import filter_qp  # noqa: E402
+import guard_kernel  # noqa: E402
 import mujoco_loop  # noqa: E402
 import recording_overhead  # noqa: E402
 
@@ -169,6 +172,10 @@ def main() -> None:
                  f"{t1:.1f} s, in each of two processes at once {t2:.1f} s (the slower); speed-up {speedup:.2f}x as above"))
     rate = kinematic_rate(reps)
     rows.append(("kinematic plant", f"{rate:.1f}", ">= 200", f"unicycle_overtaking: simulated s per wall s (median of {reps})"))
+    for label, scn in guard_kernel.scenes():
+        fast, slow = guard_kernel.measure(scn, reps)
+        rows.append((f"run with compiled / Python guard rollouts: {label}", f"{slow / fast:.2f}x", "-",
+                     f"whole run() {fast:.2f} s vs {slow:.2f} s (the least of {reps}), summaries equal"))
 
     head = "| figure | measured | goal | how |\n|---|---|---|---|"
     body = "\n".join(f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows)

@@ -179,3 +179,14 @@ def clear_until(kind, lo, hi, coupled, params, theta, heading, code, side, x0, t
             if rest:
                 return False, x, t
     return False, x, t
+
+
+def warm() -> None:
+    """Compile (or load) the kernel now: one short rollout, through ``manoeuvres.clear_until``."""
+    from c3bf_mj.manoeuvres import clear_until
+    from c3bf_mj.obstacles import Circle, ConstantVelocity, Obstacle, ObstacleField
+    from c3bf_mj.robots import load_robot
+
+    spec = load_robot("point_mass")
+    field = ObstacleField([Obstacle("o", Circle(0.1), ConstantVelocity((2.0, 0.0), (0.0, 0.1)))])
+    clear_until(spec, spec.control_model(), field, "brake", np.zeros(4), 0.0, 0.1, 0.05)

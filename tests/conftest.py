@@ -20,6 +20,15 @@ SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml")) + sorted((ROOT / "scenar
 SLOW_FIRST = ("test_safety_families.py", "test_table.py", "test_sweep.py", "test_behaviours.py")
 
 
+def pytest_configure(config):
+    """Compile the rollout kernel once before the test workers start (they then load it from the
+    cache instead of each compiling it at once on a fresh checkout)."""
+    if not hasattr(config, "workerinput"):
+        from c3bf_mj.manoeuvre_kernel import warm
+
+        warm()
+
+
 def pytest_collection_modifyitems(items):
     rank = {name: i for i, name in enumerate(SLOW_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the file order otherwise

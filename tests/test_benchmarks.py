@@ -55,3 +55,13 @@ def test_the_two_process_ceiling_is_measured_in_fresh_processes():
     finally:
         sys.path.remove(str(ROOT / "benchmarks"))
     assert t1 > 0 and t2 > 0 and ceiling == 2 * t1 / t2
+
+
+def test_the_guard_kernel_benchmark_times_both_paths_of_one_scene():
+    from c3bf_mj.scenario import load_scenario
+
+    bench = _load("guard_kernel")
+    scn = load_scenario(ROOT / "scenarios" / "unicycle_overtaking.yaml").with_overrides(plant="kinematic", duration=3.0)
+    fast, slow = bench.measure(scn, 1)
+    assert fast > 0 and slow > 0
+    assert len(bench.scenes()) == 3
