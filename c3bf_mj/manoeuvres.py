@@ -140,7 +140,7 @@ def _kernel_args(spec: RobotSpec, model: ControlModel, field: ObstacleField, lim
     if robot[2] is None:
         return None
     c0, v = field.linear_motion()
-    return (*robot[2:], c0, v, np.ascontiguousarray(field.radius, dtype=float))
+    return (*robot[2:], c0, v, np.array(field.radius, dtype=float))
 
 
 #: id(model) -> (model, spec, its kernel arguments): one robot's arguments are the same on every call
@@ -167,6 +167,7 @@ def _clear_until_compiled(args, name, x, t, t_end, dt, still_after, clear, exact
     kernel, margs, idx, lim_lo, lim_hi, box, fr, c0, v, radii = args
     code, side = kernel.manoeuvre_code(name)
     t, t_end, dt, clear, still_after = float(t), float(t_end), float(dt), float(clear), float(still_after)
+    x = np.array(x, dtype=float)  # a writable C array, as every call: one compiled signature
     while True:
         bad, x, t = kernel.clear_until(*margs, code, side, x, t, t_end, dt, still_after, idx, lim_lo, lim_hi, box, fr,
                                        c0, v, radii, clear)

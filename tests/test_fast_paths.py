@@ -405,3 +405,17 @@ def test_the_compiled_rollout_is_used_only_where_it_applies():
     field = ObstacleField([Obstacle("w", Circle(0.2), Waypoints(((0.0, 0.0, 0.0), (1.0, 1.0, 0.0))))])
     assert field.linear_motion() is None
     assert _random_field(np.random.default_rng(0), 3).linear_motion() is not None
+
+
+def test_the_compiled_rollout_has_one_signature_whatever_the_state_array():
+    """A read-only or strided state is copied before the kernel: no second compilation (seconds each)."""
+    import c3bf_mj.manoeuvres as mv
+    from c3bf_mj import manoeuvre_kernel
+
+    spec = load_robot("diff_drive_4x4")
+    model, field = spec.control_model(), _random_field(np.random.default_rng(1), 2)
+    x = np.zeros(5)
+    x.setflags(write=False)
+    mv.clear_until(spec, model, field, "brake", x, 0.0, 1.0, 0.05)
+    mv.clear_until(spec, model, field, "swerve_left", np.zeros((5, 3))[:, 1], 0.0, 1.0, 0.05)
+    assert len(manoeuvre_kernel.clear_until.signatures) == 1
