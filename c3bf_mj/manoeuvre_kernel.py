@@ -23,10 +23,11 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from c3bf_mj import manoeuvres
 from c3bf_mj.dynamics import base, bicycle, point_mass, unicycle
 from c3bf_mj.dynamics.base import ControlModel
 
-REST = 1e-3  # m/s (and rad/s): at rest (manoeuvres.REST)
+REST = manoeuvres.REST  # m/s (and rad/s): at rest (a constant of the compiled code)
 # The one place outside vehicles/ that selects by control model (tests/test_vehicles.py exempts it):
 # compiled code cannot call a model object, and the alternatives cost more than they save (a
 # function-typed argument: 55 µs a call to unbox; a dispatcher argument: never cached, 8 s a process)
@@ -37,9 +38,11 @@ _KINDS = {unicycle.Unicycle: _UNICYCLE, bicycle.Bicycle: _BICYCLE, point_mass.Po
 
 def _drop_stale_cache() -> None:
     """Numba checks a cached function against its own file only, but the kernel compiles the
-    models' functions of ``dynamics/`` into itself: a digest of those sources is kept beside the
-    cache (in the package's ``__pycache__``), and when it changes the kernel's cache is dropped."""
-    sources = "".join(inspect.getsource(m) for m in (base, bicycle, point_mass, unicycle, inspect.getmodule(_drop_stale_cache)))
+    models' functions of ``dynamics/`` (and ``manoeuvres.REST``) into itself: a digest of those
+    sources is kept beside the cache (in the package's ``__pycache__``), and when it changes the
+    kernel's cache is dropped."""
+    sources = "".join(inspect.getsource(m) for m in (base, bicycle, point_mass, unicycle, manoeuvres,
+                                                  inspect.getmodule(_drop_stale_cache)))
     digest = hashlib.sha256(sources.encode()).hexdigest()
     cache = Path(__file__).parent / "__pycache__"
     stamp = cache / "manoeuvre_kernel.sources"
