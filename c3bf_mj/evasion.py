@@ -125,12 +125,14 @@ class Evasion:
         for clear in sorted({max(self.margin, CLEAR), max(0.5 * self.margin, CLEAR)}, reverse=True):
             if first > clear:
                 for name in order:
-                    if self._verified(now, name, x1, t1, horizon, switch(name, t), clear):
-                        self.plan, self.switch_at, self.known = name, switch(name, t), sensed.copy()
+                    at = switch(name, t)
+                    if self._verified(now, name, x1, t1, horizon, at, clear):
+                        self.plan, self.switch_at, self.known = name, at, sensed.copy()
                         return None
             for name in order:
-                if self._verified(now, name, x_hat, t, horizon, switch(name, t), clear):
-                    self.plan, self.switch_at, self.known = name, switch(name, t), sensed.copy()
+                at = switch(name, t)
+                if self._verified(now, name, x_hat, t, horizon, at, clear):
+                    self.plan, self.switch_at, self.known = name, at, sensed.copy()
                     return self._follow(x_hat, t, sensed)
         self.retry_at = t + RETRY_S
         return self._follow(x_hat, t, sensed)

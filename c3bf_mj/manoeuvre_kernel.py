@@ -30,7 +30,7 @@ from c3bf_mj.dynamics.base import ControlModel
 REST = manoeuvres.REST  # m/s (and rad/s): at rest (a constant of the compiled code)
 # The one place outside vehicles/ that selects by control model (tests/test_vehicles.py exempts it):
 # compiled code cannot call a model object, and the alternatives cost more than they save (a
-# function-typed argument: 55 µs a call to unbox; a dispatcher argument: never cached, 8 s a process)
+# function-typed argument: 55 µs a call to unbox; a dispatcher argument: never cached, 5-8 s of compiling a process)
 _UNICYCLE, _BICYCLE, _POINT_MASS = 0, 1, 2
 _BRAKE, _TURN, _SWERVE = 0, 1, 2
 _KINDS = {unicycle.Unicycle: _UNICYCLE, bicycle.Bicycle: _BICYCLE, point_mass.PointMass: _POINT_MASS}

@@ -110,8 +110,9 @@ def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
     if len(field) == 0:
         return x, t
     limits, still_after, steps = spec.speed_limits(), field.moving_until(), FIRST_WINDOW
-    if COMPILED and field.linear_motion() is not None:
-        args = _kernel_args(spec, model, field, limits)
+    motion = field.linear_motion() if COMPILED else None
+    if motion is not None:
+        args = _kernel_args(spec, model, field, motion, limits)
         if args is not None:
             return _clear_until_compiled(args, name, x, t, t_end, dt, still_after, clear, exact, limits)
     while t < t_end - 1e-9:
@@ -129,9 +130,10 @@ def clear_until(spec: RobotSpec, model: ControlModel, field: ObstacleField, name
     return x, t
 
 
-def _kernel_args(spec: RobotSpec, model: ControlModel, field: ObstacleField, limits: dict) -> tuple | None:
-    """The compiled kernel's arguments for this robot and field but the manoeuvre, or None
-    (a model without a kernel)."""
+def _kernel_args(spec: RobotSpec, model: ControlModel, field: ObstacleField, motion: tuple,
+                 limits: dict) -> tuple | None:
+    """The compiled kernel's arguments for this robot and field (``motion``: its ``linear_motion``)
+    but the manoeuvre, or None (a model without a kernel)."""
     robot = _ROBOT_ARGS.get(id(model))
     if robot is None or robot[0] is not model or robot[1] is not spec:
         if len(_ROBOT_ARGS) > 64:  # one entry per run's model: a long sweep in one process stays small
@@ -139,8 +141,7 @@ def _kernel_args(spec: RobotSpec, model: ControlModel, field: ObstacleField, lim
         robot = _ROBOT_ARGS[id(model)] = (model, spec, *_robot_args(spec, model, limits))
     if robot[2] is None:
         return None
-    c0, v = field.linear_motion()
-    return (*robot[2:], c0, v, np.array(field.radius, dtype=float))
+    return (*robot[2:], *motion, np.array(field.radius, dtype=float))
 
 
 #: id(model) -> (model, spec, its kernel arguments): one robot's arguments are the same on every call

@@ -181,8 +181,7 @@ class ObstacleField:
             else:
                 self._other.append(i)
         self._fixed_yaw = not self._other
-        self._c0_ro, self._v_ro = self._c0.copy(), self._v.copy()
-        for a in (self._c0_ro, self._v_ro):
+        for a in (self._c0, self._v):  # read-only from here: ``linear_motion`` hands them out
             a.setflags(write=False)
         #: True when no obstacle's yaw changes with time (no waypoint motions)
         self.fixed_yaw = self._fixed_yaw
@@ -203,7 +202,7 @@ class ObstacleField:
         read-only arrays), else None."""
         if self._other:
             return None
-        return self._c0_ro, self._v_ro
+        return self._c0, self._v
 
     def moving_until(self) -> float:
         """Time (s) after which no obstacle moves (inf if one never stops)."""
