@@ -87,12 +87,25 @@ def backup_barrier(scn: Scenario, spec: RobotSpec, model: ControlModel) -> Braki
                          f.margin, f.backup_gamma, reaction=1.0 / scn.control_hz)
 
 
-def inflate(obs: ObstacleStates, scn: Scenario, sigma: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray) -> ObstacleStates:
-    """``filter.margin_policy: uncertainty``: every obstacle's radius grown by k sigma (m) plus its
-    closing speed (m/s) times the total latency (obstacle + robot latency + actuation delay, s)."""
+def total_latency(scn: Scenario) -> float:
+    """s: the latency the uncertainty margin covers, obstacle (tracker) + robot latency + actuation delay."""
     lat = scn.perception.robot.latency + scn.actuation.delay
     if scn.perception.obstacles.type == "tracker":
         lat += scn.perception.obstacles.latency
+    return lat
+
+
+def margin_grows(scn: Scenario) -> bool:
+    """Whether ``filter.margin_policy: uncertainty`` can grow a radius: a tracker (sigma) or a latency.
+    Without either the margin is k 0 + closing speed 0, the policy is ``fixed`` and so is the run."""
+    return scn.filter.margin_policy == "uncertainty" and (
+        scn.perception.obstacles.type == "tracker" or total_latency(scn) > 0.0)
+
+
+def inflate(obs: ObstacleStates, scn: Scenario, sigma: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray) -> ObstacleStates:
+    """``filter.margin_policy: uncertainty``: every obstacle's radius grown by k sigma (m) plus its
+    closing speed (m/s) times the total latency (s, ``total_latency``)."""
+    lat = total_latency(scn)
     p = obs.c - p_ref
     closing = np.maximum(-np.einsum("ij,ij->i", p, obs.cd - v_ref) / np.maximum(np.linalg.norm(p, axis=1), 1e-9), 0.0)
     grown = obs.radius + scn.filter.margin_k * sigma + closing * lat
@@ -136,7 +149,7 @@ class SafetyLayer:
                  barrier: Barrier | None = None, estimated: bool = False):
         self.scn, self.model, self.field, self.estimated = scn, model, field, estimated
         self.perceive = ObstaclePerceiver(field, scn.perception.obstacles, scn.seed)
-        self.robust = scn.filter.margin_policy == "uncertainty"
+        self.robust = margin_grows(scn)
         self.barrier = obstacle_barrier(scn, spec) if barrier is None else barrier
         self.backup = backup_barrier(scn, spec, model)
         self.dt = 1.0 / scn.control_hz

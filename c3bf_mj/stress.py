@@ -18,7 +18,10 @@ A stress file (``scenarios/stress/*.yaml``)::
 Run j of a cell takes base ``bases[robot][j % len]``, the jitter drawn from
 ``default_rng([seed, robot index, j])`` and the scenario seed (every noise
 stream) from the same numbers: run j is the same scene at every level and for
-every policy (common random numbers), so the curves differ by the perturbation only. ``c3bf-mj stress``
+every policy (common random numbers), so the curves differ by the perturbation only. Where the
+``uncertainty`` margin cannot grow (no tracker and no latency: ``safety_layer.margin_grows``) the
+filter is the ``fixed`` one, so that run is not made twice: its row is the ``fixed`` row, marked
+``same_run_as: fixed``. ``c3bf-mj stress``
 writes ``results/stress/<name>.csv`` (one row per run), ``results/robustness.md``
 (one table over every stress file run so far) and PNG curves with the plots extra.
 """
@@ -36,12 +39,13 @@ from pydantic import Field
 
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.input_files import load_yaml
+from c3bf_mj.safety_layer import margin_grows
 from c3bf_mj.scenario import ROBOTS, Section, parse_scenario, validate
 from c3bf_mj.sweep import MAX_RUNS, Distribution, clopper_pearson, rate_text
 from c3bf_mj.sweep import set_path as _set_path
 
 FIELDS = ("robot", "level", "policy", "run", "base", "status", "contacts", "contact_avoidable", "outcome",
-          "min_clearance", "infeasible_steps", "error")
+          "min_clearance", "infeasible_steps", "error", "same_run_as")
 
 
 def set_path(data: dict, path: str, value: Any) -> None:
@@ -95,6 +99,11 @@ class Stress:
         data["name"] = f"{s.name}_{job.robot}_{job.level_index}_{job.policy}_{job.run:04d}"
         data.pop("expect", None)  # the perturbed scene may well behave otherwise; outcomes judge it
         return name, parse_scenario(data, f"{self.source} {job}")
+
+    def same_as_fixed(self, job: Job) -> bool:
+        """An ``uncertainty`` job whose margin cannot grow: the filter, and so the run, is the ``fixed`` job's."""
+        return (job.policy == "uncertainty" and "fixed" in self.spec.policies
+                and not margin_grows(self.scenario(job)[1]))
 
     def jobs(self, runs: int | None = None) -> list[Job]:
         n = self.spec.runs if runs is None else runs
@@ -153,7 +162,9 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
     from c3bf_mj.result_folder import writable_folder
 
     folder = writable_folder(Path(out) / "stress")  # before the runs, not after
-    jobs = stress.jobs(runs)
+    jobs, twins = [], []
+    for job in stress.jobs(runs):
+        (twins if stress.same_as_fixed(job) else jobs).append(job)
     bar = tqdm(total=len(jobs), desc=stress.spec.name, unit="run", disable=not progress)
     rows: list[dict] = []
     if workers <= 1:
@@ -171,6 +182,10 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
                 rows.append(fut.result())
                 bar.update(1)
     bar.close()
+    fixed = {(r["robot"], r["level"], r["run"]): r for r in rows if r["policy"] == "fixed"}
+    for job in twins:
+        twin = fixed[(job.robot, stress.spec.levels[job.level_index], job.run)]
+        rows.append({**twin, "policy": job.policy, "same_run_as": "fixed"})
     rows.sort(key=lambda r: (r["robot"], str(r["level"]), r["policy"], r["run"]))
     path = folder / f"{stress.spec.name}.csv"
     tmp = path.with_suffix(".csv.tmp")
@@ -229,6 +244,15 @@ def write_robustness_md(out: Path) -> Path:
                   f"{meta['plant'] or 'as in the base scenes'}; spec `{Path(meta['source']).name}`.", "",
                   "| robot | level | policy | runs | contact rate [95% CI] | avoidable | deadlock | clearance p5 (m) |",
                   "|---|---|---|---|---|---|---|---|"]
+        shared: dict[str, set[float]] = {}
+        for r in rows:
+            if r.get("same_run_as"):
+                shared.setdefault(r["robot"], set()).add(float(r["level"]))
+        if shared:
+            where = "; ".join(f"{robot} at {', '.join(f'{v:g}' for v in sorted(levels))}"
+                              for robot, levels in sorted(shared.items()))
+            lines += [f"`uncertainty` rows that are the `fixed` runs (no tracker and no latency, so that margin "
+                      f"is zero): {where}.", ""]
         for c in cells(rows):
             dead = str(c["deadlock"]) if c["deadlock_known"] else "n/a"
             p5 = "-" if c["clearance_p5"] is None else f"{c['clearance_p5']:+.3f}"

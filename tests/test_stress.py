@@ -78,3 +78,36 @@ def test_an_unwritable_out_is_one_line_before_any_run(argv, capsys):
     assert main(argv + ["--out", "/proc/no_such_folder"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("c3bf-mj: error: cannot write results") and err.count("\n") == 1
+
+
+GROUND_TRUTH = """name: delay
+perturbation: actuation.delay
+levels: [0.0, 0.05]
+bases: {point_mass: [SCN/point_mass_overtaking.yaml]}
+runs: 2
+plant: kinematic
+jitter: {initial.y: {normal: [0.0, 0.05]}}
+"""
+
+
+def test_an_uncertainty_margin_that_cannot_grow_reuses_the_fixed_run_and_that_run_is_the_same(tmp_path):
+    """Without a tracker or a latency the uncertainty margin is zero: the stress copies the fixed row
+    (marked) instead of running it again, and running it gives that very row."""
+    from c3bf_mj.safety_layer import margin_grows
+    from c3bf_mj.stress import run_job
+
+    s = load_stress(_spec(tmp_path, GROUND_TRUTH))
+    assert s.same_as_fixed(Job("point_mass", 0, "uncertainty", 1))
+    assert not s.same_as_fixed(Job("point_mass", 1, "uncertainty", 1))  # 50 ms of delay: the margin grows
+    assert not s.same_as_fixed(Job("point_mass", 0, "fixed", 1))
+    assert margin_grows(load_stress(_spec(tmp_path, GOOD)).scenario(Job("point_mass", 0, "uncertainty", 0))[1])
+    rows = list(csv.DictReader(execute(s, tmp_path / "out", workers=1, progress=False).open()))
+    assert len(rows) == 2 * 2 * 2
+    copied = [r for r in rows if r["same_run_as"]]
+    assert {(r["level"], r["policy"]) for r in copied} == {("0.0", "uncertainty")} and len(copied) == 2
+    for r in copied:
+        ran = run_job(s, Job("point_mass", 0, "uncertainty", int(r["run"])))
+        assert {k: "" if v is None else str(v) for k, v in ran.items()} == {k: v for k, v in r.items() if k != "same_run_as"}
+    md = write_robustness_md(tmp_path / "out").read_text()
+    assert "`uncertainty` rows that are the `fixed` runs (no tracker and no latency, so that margin is zero): " \
+           "point_mass at 0." in md
