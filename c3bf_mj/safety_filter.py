@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import piqp
@@ -37,11 +37,11 @@ INFEASIBLE_POLICIES = ("slack", "brake")
 SOLVERS = ("piqp", "exact2")
 
 
-@dataclass(frozen=True)
-class FilterResult:
+class FilterResult(NamedTuple):
     """u (m,) the safe input; active: the QP had to change clip(u_ref);
     status: a :class:`~c3bf_mj.status.Status`;
-    slack: largest row relaxation (0 unless infeasible); solve_us: wall time (µs)."""
+    slack: largest row relaxation (0 unless infeasible); solve_us: wall time (µs).
+    A NamedTuple: made on every tick, it costs half a frozen dataclass."""
 
     u: np.ndarray
     active: bool

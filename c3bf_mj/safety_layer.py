@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -33,10 +33,10 @@ from c3bf_mj.status import Status
 BINDING = 1e-9  # a row with residual lg u* + b at or below this is active (binding or relaxed) at u*
 
 
-@dataclass(frozen=True)
-class TickRecord:
+class TickRecord(NamedTuple):
     """One control tick of the safety layer; k obstacles, n states, m inputs. Arrays are read-only
-    or fresh (nothing the layer changes later)."""
+    or fresh (nothing the layer changes later). NamedTuples here and below: made on every tick,
+    they cost a third of frozen dataclasses."""
 
     t: float  # s
     x: np.ndarray  # (n,) true state
@@ -112,8 +112,7 @@ def inflate(obs: ObstacleStates, scn: Scenario, sigma: np.ndarray, p_ref: np.nda
     return ObstacleStates(obs.c, obs.cd, obs.cdd, grown, obs.axes, obs.yaw)
 
 
-@dataclass(frozen=True)
-class _Sensed:
+class _Sensed(NamedTuple):
     """What ``SafetyLayer._sense`` found at one tick."""
 
     measured: ObstacleStates  # as perceived
@@ -125,8 +124,7 @@ class _Sensed:
     v_ref: object  # (2,) m/s, its velocity
 
 
-@dataclass(frozen=True)
-class _Decision:
+class _Decision(NamedTuple):
     """What one path of ``tick`` computed: the filter's result and the per-obstacle rows."""
 
     res: FilterResult
@@ -183,7 +181,7 @@ class SafetyLayer:
             engaged = np.full(self.k, True) if d.res.status.infeasible else np.asarray(d.h) < 0.0
             move = self.evade.guard(x_hat, t, d.res.u, s.obs, s.sensed, engaged)
             if move is not None:
-                d = replace(d, res=replace(d.res, u=move[0], active=True, status=Status.EVASION))
+                d = d._replace(res=d.res._replace(u=move[0], active=True, status=Status.EVASION))
         filter_us = (time.perf_counter() - t0) * 1e6
         h_true = d.h
         if self.estimated and self.k and s.sensed.any():  # the barrier on the truth, for the summary
@@ -302,7 +300,7 @@ class SafetyLayer:
         if self.evade is not None and res.active and _backup_broken(stacked, res.u):
             move = self.evade(x_hat, t, obs, sensed)
             if move is not None:
-                res = replace(res, u=move[0], status=Status.EVASION)
+                res = res._replace(u=move[0], status=Status.EVASION)
         elif self.evade is not None:
             self.evade.reset()
         row_offset, row_active = self._no_row, self._none

@@ -3,7 +3,6 @@ the record holds what the barrier, the QP and the perception gave (cone geometry
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest
@@ -56,12 +55,12 @@ def test_the_trace_stores_the_records_column_wise(ran):
     tr = res.trace
     records = _replay(scn, tr)
     assert len(records) == tr.u.shape[0] > 100
-    for f in dataclasses.fields(TickRecord):
-        if f.name in ("t", "x", "filter_us"):
+    for field in TickRecord._fields:
+        if field in ("t", "x", "filter_us"):
             continue
-        col = np.array([getattr(r, f.name) for r in records])
-        np.testing.assert_array_equal(col, getattr(tr, f.name), err_msg=f"{name}: {f.name}")
-    with pytest.raises(dataclasses.FrozenInstanceError):
+        col = np.array([getattr(r, field) for r in records])
+        np.testing.assert_array_equal(col, getattr(tr, field), err_msg=f"{name}: {field}")
+    with pytest.raises(AttributeError):
         records[0].u = np.zeros(2)
 
 
