@@ -29,6 +29,7 @@ writes ``results/stress/<name>.csv`` (one row per run), ``results/robustness.md`
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -165,22 +166,32 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
     jobs, twins = [], []
     for job in stress.jobs(runs):
         (twins if stress.same_as_fixed(job) else jobs).append(job)
+    checkpoint = Checkpoint(folder / f"{stress.spec.name}.partial.csv", stress, runs)
+    rows = checkpoint.rows(jobs)
+    if rows and progress:
+        print(f"{stress.spec.name}: resuming, {len(rows)} of {len(jobs)} runs already made ({checkpoint.path})")
+    made = {_job_key(r) for r in rows}
+    jobs = [j for j in jobs if _job_key(j, stress) not in made]
     bar = tqdm(total=len(jobs), desc=stress.spec.name, unit="run", disable=not progress)
-    rows: list[dict] = []
-    if workers <= 1:
-        for j in jobs:
-            rows.append(run_job(stress, j))
-            bar.update(1)
-    else:
-        import logging
 
-        from distributed import Client, LocalCluster, as_completed
+    def keep(row: dict) -> None:
+        rows.append(row)
+        checkpoint.add(row)
+        bar.update(1)
 
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-            for fut in as_completed([client.submit(run_job, stress, j, pure=False) for j in jobs]):
-                rows.append(fut.result())
-                bar.update(1)
+    with checkpoint:
+        if workers <= 1:
+            for j in jobs:
+                keep(run_job(stress, j))
+        else:
+            import logging
+
+            from distributed import Client, LocalCluster, as_completed
+
+            with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                              silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+                for fut in as_completed([client.submit(run_job, stress, j, pure=False) for j in jobs]):
+                    keep(fut.result())
     bar.close()
     fixed = {(r["robot"], r["level"], r["run"]): r for r in rows if r["policy"] == "fixed"}
     for job in twins:
@@ -195,11 +206,88 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
         for r in rows:
             w.writerow({k: r.get(k, "") for k in FIELDS})
     tmp.replace(path)
+    checkpoint.path.unlink(missing_ok=True)
+    checkpoint.stamp.unlink(missing_ok=True)
     meta = {"name": stress.spec.name, "perturbation": stress.spec.perturbation, "fixed": stress.spec.fixed,
             "levels": stress.spec.levels, "runs_per_cell": runs or stress.spec.runs,
             "plant": stress.spec.plant, "source": str(stress.source)}
     path.with_suffix(".json").write_text(json.dumps(meta, indent=2) + "\n")
     return path
+
+
+def _job_key(row, stress: Stress | None = None) -> tuple[str, str, str, int]:
+    """(robot, level as text, policy, run) of a row, or of a Job given its stress."""
+    if stress is not None:
+        return row.robot, str(stress.spec.levels[row.level_index]), row.policy, row.run
+    return row["robot"], str(row["level"]), row["policy"], int(row["run"])
+
+
+def code_digest() -> str:
+    """sha256 of the package's sources and the models: what a stress run's rows depend on besides the spec."""
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted([*root.rglob("*.py"), *(root.parent / "models").rglob("*")]):
+        if f.is_file():
+            h.update(f.relative_to(root.parent).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()
+
+
+class Checkpoint:
+    """``<name>.partial.csv``: each run's row as it ends, so an interrupted stress run resumes where
+    it stopped. Its rows are reused only for the same spec (levels, bases, jitter, runs) and the same
+    code (``code_digest``), recorded in ``<name>.partial.json``; otherwise they are discarded.
+    ``execute`` deletes both once the CSV is written."""
+
+    def __init__(self, path: Path, stress: Stress, runs: int | None):
+        self.path, self.stamp, self.levels = path, path.with_suffix(".json"), stress.spec.levels
+        spec = repr(stress.spec) + json.dumps({"bases": stress.bases, "runs": runs or stress.spec.runs},
+                                              sort_keys=True, default=str)
+        self.key = {"spec": hashlib.sha256(spec.encode()).hexdigest(), "code": code_digest()}
+        self._fh = None
+
+    def rows(self, jobs: list[Job]) -> list[dict]:
+        """The rows already made for these jobs (levels and runs typed as the jobs'), [] if none or stale."""
+        if not self.path.exists():
+            return []
+        try:
+            stale = json.loads(self.stamp.read_text()) != self.key
+        except (OSError, ValueError):
+            stale = True
+        if stale:
+            print(f"{self.path.name}: made by another spec or code, discarded")
+            self.path.unlink()
+            return []
+        wanted = {(j.robot, j.level_index, j.policy, j.run) for j in jobs}
+        levels = {}
+        out = []
+        for r in read_rows(self.path):
+            if r.get(FIELDS[-1]) is None:  # a line cut short by a kill
+                continue
+            r["run"] = int(r["run"])
+            li = levels.setdefault(r["level"], next((i for i, v in enumerate(self.levels) if str(v) == r["level"]), None))
+            if li is not None and (r["robot"], li, r["policy"], r["run"]) in wanted:
+                out.append({**r, "level": self.levels[li]})
+        return out
+
+    def __enter__(self):
+        new = not self.path.exists()
+        if not new:  # a line cut short by a kill ends the file: cut it off before appending
+            text = self.path.read_bytes()
+            if text and not text.endswith(b"\n"):
+                self.path.write_bytes(text[: text.rfind(b"\n") + 1])
+        self.stamp.write_text(json.dumps(self.key) + "\n")
+        self._fh = self.path.open("a", newline="")
+        self._writer = csv.DictWriter(self._fh, fieldnames=FIELDS, lineterminator="\n")
+        if new:
+            self._writer.writeheader()
+        return self
+
+    def add(self, row: dict) -> None:
+        self._writer.writerow({k: row.get(k, "") for k in FIELDS})
+        self._fh.flush()
+
+    def __exit__(self, *exc) -> None:
+        self._fh.close()
 
 
 def cells(rows: list[dict]) -> list[dict]:

@@ -111,3 +111,42 @@ def test_an_uncertainty_margin_that_cannot_grow_reuses_the_fixed_run_and_that_ru
     md = write_robustness_md(tmp_path / "out").read_text()
     assert "`uncertainty` rows that are the `fixed` runs (no tracker and no latency, so that margin is zero): " \
            "point_mass at 0." in md
+
+
+def test_an_interrupted_stress_run_resumes_and_gives_the_rows_of_an_uninterrupted_one(tmp_path, monkeypatch):
+    """Each row reaches ``<name>.partial.csv`` as its run ends; the next execute makes only the
+    missing runs, and the CSV equals a run made in one go. Another spec discards the checkpoint."""
+    import c3bf_mj.stress as stress_mod
+
+    s = load_stress(_spec(tmp_path, GOOD))
+    whole = (execute(s, tmp_path / "whole", workers=1, progress=False)).read_text()
+    real, calls, die = stress_mod.run_job, [], [5]
+
+    def dies_on_the_fifth(stress, job):
+        calls.append(job)
+        if len(calls) == die[0]:
+            raise KeyboardInterrupt
+        return real(stress, job)
+
+    monkeypatch.setattr(stress_mod, "run_job", dies_on_the_fifth)
+    with pytest.raises(KeyboardInterrupt):
+        execute(s, tmp_path / "out", workers=1, progress=False)
+    partial = tmp_path / "out" / "stress" / "tiny.partial.csv"
+    assert len(list(csv.DictReader(partial.open()))) == 4 and not (tmp_path / "out" / "stress" / "tiny.csv").exists()
+    with partial.open("a") as fh:  # and a line cut short by a kill
+        fh.write("point_mass,0.1,fixed,1,point_mass_turn")
+    calls.clear()
+    die[0] = None
+    path = execute(s, tmp_path / "out", workers=1, progress=False)
+    assert len(calls) == 8 - 4 and path.read_text() == whole
+    assert not partial.exists() and not partial.with_suffix(".json").exists()
+
+    calls.clear()  # a checkpoint of another spec is not reused
+    die[0] = 5
+    with pytest.raises(KeyboardInterrupt):
+        execute(s, tmp_path / "again", workers=1, progress=False)
+    other = load_stress(_spec(tmp_path, GOOD.replace("levels: [0.0, 0.1]", "levels: [0.0, 0.2]")))
+    calls.clear()
+    die[0] = None
+    execute(other, tmp_path / "again", workers=1, progress=False)
+    assert len(calls) == 8
