@@ -40,6 +40,7 @@ import numpy as np
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # d/dtheta R(theta) = J R(theta)
+_I2 = np.eye(2)[None]  # (1, 2, 2)
 
 
 class BrakingBackup(Barrier):
@@ -75,21 +76,24 @@ class BrakingBackup(Barrier):
         eb = cb - qb
         rho = np.linalg.norm(eb, axis=1)
         inside = rho <= 1e-12
-        # inside the box (contact already): the nearest face's outward normal and minus its depth
-        depth = np.minimum(cb - self.lo, self.hi - cb)  # (k, 2)
-        face = np.argmin(depth, axis=1)
-        sign = np.where(cb[np.arange(cb.shape[0]), face] - self.lo[face] < self.hi[face] - cb[np.arange(cb.shape[0]), face], -1.0, 1.0)
-        nb_in = np.zeros_like(cb)
-        nb_in[np.arange(cb.shape[0]), face] = sign
-        nb = np.where(inside[:, None], nb_in, eb / np.maximum(rho, 1e-300)[:, None])
-        gap = np.where(inside, -depth.min(axis=1), rho)
+        safe = np.maximum(rho, 1e-300)
+        inv_rho, nb, gap = 1.0 / safe, eb / safe[:, None], rho
+        if inside.any():  # inside the box (contact already): the nearest face's outward normal and minus its depth
+            depth = np.minimum(cb - self.lo, self.hi - cb)  # (k, 2)
+            face = np.argmin(depth, axis=1)
+            rows = np.arange(cb.shape[0])
+            sign = np.where(cb[rows, face] - self.lo[face] < self.hi[face] - cb[rows, face], -1.0, 1.0)
+            nb_in = np.zeros_like(cb)
+            nb_in[rows, face] = sign
+            nb = np.where(inside[:, None], nb_in, nb)
+            gap = np.where(inside, -depth.min(axis=1), rho)
+            inv_rho = np.where(inside, 0.0, inv_rho)
         d = gap - obstacles.radius - self.rho_r - self.margin
 
         n = nb @ R.T  # (k, 2) world
         # dn_b/dc_b = (I - n_b n_b^T) D / rho, D = diag(clipped axes); zero inside the box
         clipped = (np.abs(eb) > 0.0).astype(float)  # (k, 2)
-        inv_rho = np.where(inside, 0.0, 1.0 / np.maximum(rho, 1e-300))
-        Nb = (np.eye(2)[None] - nb[:, :, None] * nb[:, None, :]) * clipped[:, None, :] * inv_rho[:, None, None]
+        Nb = (_I2 - nb[:, :, None] * nb[:, None, :]) * clipped[:, None, :] * inv_rho[:, None, None]
         Nw = R @ Nb @ R.T  # (k, 2, 2): dn/dc; dn/dp = -Nw
         dcb_dth = -(rel @ _J.T) @ R  # (k, 2): -R^T J (c - p)
         dn_dth = n @ _J.T + (R @ (Nb @ dcb_dth[:, :, None]))[:, :, 0]  # J n + R Nb dcb/dth
@@ -103,12 +107,12 @@ class BrakingBackup(Barrier):
 
         # gradients with respect to c (k, 2), then x (k, n)
         dd_dc = n
-        ds_dc = np.einsum("j,kji->ki", v_t, Nw)  # v_t^T dn/dc
+        ds_dc = v_t[0] * Nw[:, 0, :] + v_t[1] * Nw[:, 1, :]  # v_t^T dn/dc
         dh_dc = dd_dc - (dsig * stop)[:, None] * ds_dc
         dh_dx = np.zeros((obstacles.count, n_x))
         dh_dx[:, 0:2] = -dh_dc  # d/dp = -d/dc for both d and n
         if ti is not None:
-            dd_dth = -np.einsum("ki,ij,kj->k", n, _J, rel)  # -n^T J (c - p)
+            dd_dth = -(n[:, 1] * rel[:, 0] - n[:, 0] * rel[:, 1])  # -n^T J (c - p)
             ds_dth = dn_dth @ v_t
             dh_dx[:, ti] += dd_dth - dsig * stop * ds_dth
         ds_dx_v = n @ Jv  # (k, n): n^T dv_t/dx
@@ -118,9 +122,9 @@ class BrakingBackup(Barrier):
         if wi is not None:  # the yaw rate is a state: a turning robot swings its corners on before it stops turning
             om = x[wi]
             Jr = rel @ _J.T  # (k, 2): J (c - p)
-            g_th = -np.einsum("ki,ki->k", n, Jr)  # dd/dtheta
-            dg_dc = -np.einsum("kji,kj->ki", Nw, Jr) + n @ _J.T  # (k, 2)
-            dg_dth = -np.einsum("ki,ki->k", dn_dth, Jr)
+            g_th = -(n[:, 0] * Jr[:, 0] + n[:, 1] * Jr[:, 1])  # dd/dtheta
+            dg_dc = -(Nw[:, 0, :] * Jr[:, 0:1] + Nw[:, 1, :] * Jr[:, 1:2]) + n @ _J.T  # (k, 2)
+            dg_dth = -(dn_dth[:, 0] * Jr[:, 0] + dn_dth[:, 1] * Jr[:, 1])
             sr = -g_th * om
             root_r = np.sqrt(sr * sr + self.eps**2)
             sig_r, dsig_r = 0.5 * (sr + root_r), 0.5 * (1.0 + sr / root_r)
@@ -132,7 +136,7 @@ class BrakingBackup(Barrier):
             dh_dx[:, 0:2] += dhr_dc
             dh_dx[:, ti] -= dsig_r * stop_r * -om * dg_dth
             dh_dx[:, wi] -= dsig_r * stop_r * -g_th + sig_r * (om / w_om) / (2.0 * model.yaw_braking)
-        dh_dt = np.einsum("ki,ki->k", dh_dc, obstacles.cd)
+        dh_dt = dh_dc[:, 0] * obstacles.cd[:, 0] + dh_dc[:, 1] * obstacles.cd[:, 1]
         return h, dh_dx, dh_dt, inside
 
     def scalar_terms(self, model, kin, obstacles, index=None):
