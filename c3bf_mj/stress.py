@@ -246,7 +246,8 @@ class Checkpoint:
         self._fh = None
 
     def rows(self, jobs: list[Job]) -> list[dict]:
-        """The rows already made for these jobs (levels and runs typed as the jobs'), [] if none or stale."""
+        """The rows already made for these jobs (levels and runs typed as the jobs'), [] if none or
+        stale. A failed run is made again."""
         if not self.path.exists():
             return []
         try:
@@ -258,15 +259,14 @@ class Checkpoint:
             self.path.unlink()
             return []
         wanted = {(j.robot, j.level_index, j.policy, j.run) for j in jobs}
-        levels = {}
+        index = {str(v): i for i, v in enumerate(self.levels)}
         out = []
         for r in read_rows(self.path):
-            if r.get(FIELDS[-1]) is None:  # a line cut short by a kill
+            if r.get(FIELDS[-1]) is None or r["status"] == "failed":  # cut short by a kill; or made again
                 continue
-            r["run"] = int(r["run"])
-            li = levels.setdefault(r["level"], next((i for i, v in enumerate(self.levels) if str(v) == r["level"]), None))
-            if li is not None and (r["robot"], li, r["policy"], r["run"]) in wanted:
-                out.append({**r, "level": self.levels[li]})
+            li, run = index.get(r["level"]), int(r["run"])
+            if (r["robot"], li, r["policy"], run) in wanted:
+                out.append({**r, "level": self.levels[li], "run": run})
         return out
 
     def __enter__(self):

@@ -133,12 +133,13 @@ def test_an_interrupted_stress_run_resumes_and_gives_the_rows_of_an_uninterrupte
         execute(s, tmp_path / "out", workers=1, progress=False)
     partial = tmp_path / "out" / "stress" / "tiny.partial.csv"
     assert len(list(csv.DictReader(partial.open()))) == 4 and not (tmp_path / "out" / "stress" / "tiny.csv").exists()
-    with partial.open("a") as fh:  # and a line cut short by a kill
-        fh.write("point_mass,0.1,fixed,1,point_mass_turn")
+    lines = partial.read_text().splitlines(keepends=True)
+    lines[-1] = lines[-1].replace(",ok,", ",failed,")  # a failed run is made again
+    partial.write_text("".join(lines) + "point_mass,0.1,fixed,1,point_mass_turn")  # and a line cut short by a kill
     calls.clear()
     die[0] = None
     path = execute(s, tmp_path / "out", workers=1, progress=False)
-    assert len(calls) == 8 - 4 and path.read_text() == whole
+    assert len(calls) == 8 - 3 and path.read_text() == whole
     assert not partial.exists() and not partial.with_suffix(".json").exists()
 
     calls.clear()  # a checkpoint of another spec is not reused
