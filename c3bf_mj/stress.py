@@ -324,14 +324,13 @@ def write_robustness_md(out: Path) -> Path:
              "seeded runs over the robot's base scenes with the same draws for both margin policies. Rates with",
              "exact (Clopper-Pearson) 95 % intervals; avoidable: contacts the oracle says braking or turning",
              "could still have avoided; clearance p5: the 5th percentile of the runs' minimum clearance.", ""]
-    for csv_path in sorted((Path(out) / "stress").glob("*.csv")):
+    finished = [p for p in sorted((Path(out) / "stress").glob("*.csv")) if not p.name.endswith(".partial.csv")]
+    for csv_path in finished:
         meta = json.loads(csv_path.with_suffix(".json").read_text())
         rows = read_rows(csv_path)
         lines += [f"## {meta['name']}: `{meta['perturbation']}`", "",
                   f"Fixed: `{json.dumps(meta['fixed'])}`; {meta['runs_per_cell']} runs per cell; plant "
-                  f"{meta['plant'] or 'as in the base scenes'}; spec `{Path(meta['source']).name}`.", "",
-                  "| robot | level | policy | runs | contact rate [95% CI] | avoidable | deadlock | clearance p5 (m) |",
-                  "|---|---|---|---|---|---|---|---|"]
+                  f"{meta['plant'] or 'as in the base scenes'}; spec `{Path(meta['source']).name}`.", ""]
         shared: dict[str, set[float]] = {}
         for r in rows:
             if r.get("same_run_as"):
@@ -341,6 +340,8 @@ def write_robustness_md(out: Path) -> Path:
                               for robot, levels in sorted(shared.items()))
             lines += [f"`uncertainty` rows that are the `fixed` runs (no tracker and no latency, so that margin "
                       f"is zero): {where}.", ""]
+        lines += ["| robot | level | policy | runs | contact rate [95% CI] | avoidable | deadlock | clearance p5 (m) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for c in cells(rows):
             dead = str(c["deadlock"]) if c["deadlock_known"] else "n/a"
             p5 = "-" if c["clearance_p5"] is None else f"{c['clearance_p5']:+.3f}"

@@ -109,8 +109,8 @@ def test_an_uncertainty_margin_that_cannot_grow_reuses_the_fixed_run_and_that_ru
         ran = run_job(s, Job("point_mass", 0, "uncertainty", int(r["run"])))
         assert {k: "" if v is None else str(v) for k, v in ran.items()} == {k: v for k, v in r.items() if k != "same_run_as"}
     md = write_robustness_md(tmp_path / "out").read_text()
-    assert "`uncertainty` rows that are the `fixed` runs (no tracker and no latency, so that margin is zero): " \
-           "point_mass at 0." in md
+    note = "`uncertainty` rows that are the `fixed` runs (no tracker and no latency, so that margin is zero): point_mass at 0."
+    assert note in md and md.index(note) < md.index("| robot | level |"), "the note comes before its table"
 
 
 def test_an_interrupted_stress_run_resumes_and_gives_the_rows_of_an_uninterrupted_one(tmp_path, monkeypatch):
@@ -138,6 +138,9 @@ def test_an_interrupted_stress_run_resumes_and_gives_the_rows_of_an_uninterrupte
     partial.write_text("".join(lines) + "point_mass,0.1,fixed,1,point_mass_turn")  # and a line cut short by a kill
     calls.clear()
     die[0] = None
+    execute(load_stress(_spec(tmp_path, GROUND_TRUTH)), tmp_path / "out", workers=1, progress=False)
+    assert "## delay" in write_robustness_md(tmp_path / "out").read_text(), "a checkpoint beside does not break the report"
+    calls.clear()
     path = execute(s, tmp_path / "out", workers=1, progress=False)
     assert len(calls) == 8 - 3 and path.read_text() == whole
     assert not partial.exists() and not partial.with_suffix(".json").exists()
