@@ -97,7 +97,7 @@ def total_latency(scn: Scenario) -> float:
 
 def margin_grows(scn: Scenario) -> bool:
     """Whether ``filter.margin_policy: uncertainty`` can grow a radius: a tracker (sigma) or a latency.
-    Without either the margin is k 0 + closing speed 0, the policy is ``fixed`` and so is the run."""
+    Without either, k sigma and closing speed x latency are both 0: the filter is the ``fixed`` one."""
     return scn.filter.margin_policy == "uncertainty" and (
         scn.perception.obstacles.type == "tracker" or total_latency(scn) > 0.0)
 
