@@ -252,10 +252,12 @@ class Checkpoint:
             return []
         try:
             stale = json.loads(self.stamp.read_text()) != self.key
+            with self.path.open() as fh:
+                stale = stale or fh.readline().rstrip("\n") != ",".join(FIELDS)
         except (OSError, ValueError):
             stale = True
         if stale:
-            print(f"{self.path.name}: made by another spec or code, discarded")
+            print(f"{self.path.name}: made by another spec or code (or unreadable), discarded")
             self.path.unlink()
             return []
         wanted = {(j.robot, j.level_index, j.policy, j.run) for j in jobs}

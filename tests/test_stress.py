@@ -154,3 +154,9 @@ def test_an_interrupted_stress_run_resumes_and_gives_the_rows_of_an_uninterrupte
     die[0] = None
     execute(other, tmp_path / "again", workers=1, progress=False)
     assert len(calls) == 8
+    with pytest.raises(KeyboardInterrupt):  # an empty checkpoint (killed before its header) is discarded too
+        die[0], calls[:] = 5, []
+        execute(s, tmp_path / "empty", workers=1, progress=False)
+    (tmp_path / "empty" / "stress" / "tiny.partial.csv").write_text("")
+    die[0], calls[:] = None, []
+    assert execute(s, tmp_path / "empty", workers=1, progress=False).read_text() == whole and len(calls) == 8
