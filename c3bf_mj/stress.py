@@ -167,11 +167,11 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
     for job in stress.jobs(runs):
         (twins if stress.same_as_fixed(job) else jobs).append(job)
     checkpoint = Checkpoint(folder / f"{stress.spec.name}.partial.csv", stress, runs)
-    rows = checkpoint.rows(jobs)
-    if rows and progress:
-        print(f"{stress.spec.name}: resuming, {len(rows)} of {len(jobs)} runs already made ({checkpoint.path})")
-    made = {_job_key(r) for r in rows}
-    jobs = [j for j in jobs if _job_key(j, stress) not in made]
+    made = checkpoint.rows(jobs)
+    if made and progress:
+        print(f"{stress.spec.name}: resuming, {len(made)} of {len(jobs)} runs already made ({checkpoint.path})")
+    rows = list(made.values())
+    jobs = [j for j in jobs if j not in made]
     bar = tqdm(total=len(jobs), desc=stress.spec.name, unit="run", disable=not progress)
 
     def keep(row: dict) -> None:
@@ -201,10 +201,9 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
     path = folder / f"{stress.spec.name}.csv"
     tmp = path.with_suffix(".csv.tmp")
     with tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=FIELDS, lineterminator="\n")
+        w = _writer(fh)
         w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k, "") for k in FIELDS})
+        w.writerows(rows)
     tmp.replace(path)
     checkpoint.path.unlink(missing_ok=True)
     checkpoint.stamp.unlink(missing_ok=True)
@@ -215,11 +214,9 @@ def execute(stress: Stress, out: Path, workers: int = 2, runs: int | None = None
     return path
 
 
-def _job_key(row, stress: Stress | None = None) -> tuple[str, str, str, int]:
-    """(robot, level as text, policy, run) of a row, or of a Job given its stress."""
-    if stress is not None:
-        return row.robot, str(stress.spec.levels[row.level_index]), row.policy, row.run
-    return row["robot"], str(row["level"]), row["policy"], int(row["run"])
+def _writer(fh) -> csv.DictWriter:
+    """The stress CSV's writer: the columns of FIELDS, a missing one left empty."""
+    return csv.DictWriter(fh, fieldnames=FIELDS, restval="", extrasaction="ignore", lineterminator="\n")
 
 
 def code_digest() -> str:
@@ -245,11 +242,11 @@ class Checkpoint:
         self.key = {"spec": hashlib.sha256(spec.encode()).hexdigest(), "code": code_digest()}
         self._fh = None
 
-    def rows(self, jobs: list[Job]) -> list[dict]:
-        """The rows already made for these jobs (levels and runs typed as the jobs'), [] if none or
-        stale. A failed run is made again."""
+    def rows(self, jobs: list[Job]) -> dict[Job, dict]:
+        """The rows already made for these jobs (levels and runs typed as the jobs'), by job; none if
+        stale. A failed run, or a line it cannot read, is made again."""
         if not self.path.exists():
-            return []
+            return {}
         try:
             stale = json.loads(self.stamp.read_text()) != self.key
             with self.path.open() as fh:
@@ -259,16 +256,16 @@ class Checkpoint:
         if stale:
             print(f"{self.path.name}: made by another spec or code (or unreadable), discarded")
             self.path.unlink()
-            return []
-        wanted = {(j.robot, j.level_index, j.policy, j.run) for j in jobs}
+            return {}
+        wanted = set(jobs)
         index = {str(v): i for i, v in enumerate(self.levels)}
-        out = []
+        out = {}
         for r in read_rows(self.path):
-            if r.get(FIELDS[-1]) is None or r["status"] == "failed":  # cut short by a kill; or made again
-                continue
-            li, run = index.get(r["level"]), int(r["run"])
-            if (r["robot"], li, r["policy"], run) in wanted:
-                out.append({**r, "level": self.levels[li], "run": run})
+            if r.get(FIELDS[-1]) is None or r["status"] == "failed" or not r["run"].isdigit():
+                continue  # cut short by a kill, or made again
+            job = Job(r["robot"], index.get(r["level"], -1), r["policy"], int(r["run"]))
+            if job in wanted:
+                out[job] = {**r, "level": self.levels[job.level_index], "run": job.run}
         return out
 
     def __enter__(self):
@@ -279,13 +276,13 @@ class Checkpoint:
                 self.path.write_bytes(text[: text.rfind(b"\n") + 1])
         self.stamp.write_text(json.dumps(self.key) + "\n")
         self._fh = self.path.open("a", newline="")
-        self._writer = csv.DictWriter(self._fh, fieldnames=FIELDS, lineterminator="\n")
+        self._writer = _writer(self._fh)
         if new:
             self._writer.writeheader()
         return self
 
     def add(self, row: dict) -> None:
-        self._writer.writerow({k: row.get(k, "") for k in FIELDS})
+        self._writer.writerow(row)
         self._fh.flush()
 
     def __exit__(self, *exc) -> None:
