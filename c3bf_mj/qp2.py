@@ -54,107 +54,44 @@ def hard_optimum(r0: float, r1: float, lg, b, box):
     return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
 
 
-def _dual_active_set(r0: float, r1: float, cons: list, floor: float):
-    """(u0, u1) of ``min |u - r|^2`` over ``cons``; INFEASIBLE or None as in :func:`hard_optimum`."""
-    u0, u1, active = r0, r1, []
-    for _ in range(2 * len(cons) + 2):
-        res = [a * u0 + c * u1 + bb for a, c, bb in cons]
-        worst = min(res)
-        if worst >= floor:
-            return u0, u1
-        jw = res.index(worst)
-        S = active + [jw]
-        sol = _restricted_optimum(r0, r1, [cons[j] for j in S], floor)
-        if sol is None:
-            return INFEASIBLE if infeasible([cons[j] for j in S], floor) else None
-        u0, u1, act = sol
-        active = [S[j] for j in act]
+def _dual_active_set(r0: float, r1: float, cons, floor: float):
+    """(u0, u1) of ``min |u - r|^2`` over ``cons`` (k, 3) (a list of (a, c, b), or an array), by the
+    dual active-set method: from u = r, add the most violated constraint to the (at most two)
+    active ones, move to the optimum of the QP with only those constraints (enumerating their
+    subsets of at most two, with the expressions of :func:`c3bf_mj.qp_polish.polish`, so both give
+    the same numbers), and repeat until every constraint holds to ``floor``; ties for the most
+    violated go to the first. Compiled (``qp2_kernel.active_set``). INFEASIBLE when a restricted
+    QP has no feasible point and :func:`infeasible` proves it, None when undecided."""
+    from c3bf_mj.qp2_kernel import active_set  # Numba loads with the first active tick
+
+    M = np.array(cons, dtype=float).reshape(-1, 3)
+    status, u0, u1, n, *S = active_set(float(r0), float(r1), M, float(floor))
+    if status == 0:
+        return u0, u1
+    if status == 1:
+        return INFEASIBLE if infeasible([tuple(M[j].tolist()) for j in S[:n]], floor) else None
     return None
 
 
 def hard_optimum_arrays(r0: float, r1: float, A0, A1, B, box, floor: float | None = None):
     """:func:`hard_optimum` with the rows as arrays ``A0 u0 + A1 u1 + B >= 0`` (k,): the same
-    iterations with each residual pass in numpy (the same floats: elementwise products and
-    sums), for many rows."""
+    iterations and the same floats, for many rows."""
     (lo0, hi0), (lo1, hi1) = box
     if floor is None:
         floor = -1e-9 * (1.0 + max(float(np.abs(B).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
-    out = _dual_active_set_arrays(r0, r1, A0, A1, B, floor, box_constraints(box))
+    out = _dual_active_set(r0, r1, _stacked(A0, A1, B, box_constraints(box)), floor)
     if out is None or out is INFEASIBLE:
         return out
     return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
 
 
-def _dual_active_set_arrays(r0: float, r1: float, A0, A1, B, floor: float, extra=()):
-    """:func:`_dual_active_set` on the rows as arrays (k,) followed by the few ``extra``
-    constraints (the box) in floats; constraint j >= k is ``extra[j - k]``."""
+def _stacked(A0, A1, B, extra) -> np.ndarray:
+    """The rows (k,) and then the few ``extra`` (a, c, b) as one (k + e, 3) array."""
     k = B.size
-    cons_of = lambda j: (float(A0[j]), float(A1[j]), float(B[j])) if j < k else extra[j - k]  # noqa: E731
-    u0, u1, active = r0, r1, []
-    for _ in range(2 * (k + len(extra)) + 2):
-        jw, worst = -1, math.inf
-        if k:
-            res = A0 * u0 + A1 * u1 + B
-            jw = int(res.argmin())
-            worst = float(res[jw])
-        for j, (a, c, bb) in enumerate(extra):  # after the rows: ties go to the first, as list.index
-            v = a * u0 + c * u1 + bb
-            if v < worst:
-                jw, worst = k + j, v
-        if worst >= floor:
-            return u0, u1
-        S = active + [jw]
-        cons = [cons_of(j) for j in S]
-        sol = _restricted_optimum(r0, r1, cons, floor)
-        if sol is None:
-            return INFEASIBLE if infeasible(cons, floor) else None
-        u0, u1, act = sol
-        active = [S[j] for j in act]
-    return None
-
-
-def _restricted_optimum(r0: float, r1: float, cons: list, floor: float):
-    """(u0, u1, indices of the active constraints) of ``min |u - r|^2`` over the few ``cons``
-    by enumerating their subsets of at most two, with the expressions of
-    :func:`c3bf_mj.qp_polish.polish` (so both give the same numbers); None if none passes."""
-    if len(cons) == 1:  # the loops below for one constraint, unrolled
-        a, c, bb = cons[0]
-        v = a * r0 + c * r1 + bb
-        if v >= floor:
-            return r0, r1, []
-        aa = a * a + c * c
-        if v >= 0.0 or aa < 1e-24:
-            return None
-        mu = -(a * r0 + c * r1 + bb) / aa
-        u0, u1 = r0 + mu * a, r1 + mu * c
-        return (u0, u1, [0]) if a * u0 + c * u1 + bb >= floor else None
-    res = [a * r0 + c * r1 + bb for a, c, bb in cons]
-    if all(v >= floor for v in res):
-        return r0, r1, []
-    n = len(cons)
-    for j in range(n):
-        if res[j] >= 0.0:
-            continue
-        a, c, bb = cons[j]
-        aa = a * a + c * c
-        if aa < 1e-24:
-            continue
-        mu = -(a * r0 + c * r1 + bb) / aa
-        u0, u1 = r0 + mu * a, r1 + mu * c
-        if all(p * u0 + q * u1 + w >= floor for p, q, w in cons):
-            return u0, u1, [j]
-    for i, j in itertools.combinations(range(n), 2):
-        (a, c, bb), (d, e, f) = cons[i], cons[j]
-        det = a * e - c * d
-        if abs(det) < 1e-12 * (1.0 + max(abs(a), abs(c), abs(d), abs(e))) ** 2:
-            continue
-        u0, u1 = (-bb * e + f * c) / det, (-f * a + bb * d) / det  # both tight
-        g0, g1 = u0 - r0, u1 - r1  # = A^T mu
-        if (g0 * e - g1 * d) / det < -1e-9 or (a * g1 - c * g0) / det < -1e-9:
-            continue
-        if all(p * u0 + q * u1 + w >= floor for p, q, w in cons):
-            return u0, u1, [i, j]
-    return None
+    M = np.empty((k + len(extra), 3))
+    M[:k, 0], M[:k, 1], M[:k, 2] = A0, A1, B
+    M[k:] = extra
+    return M
 
 
 def infeasible(cons: list, floor: float) -> bool:
@@ -244,7 +181,7 @@ def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
         if (HB[zero] < floor).any():
             return None
         t0, t1, HB, n = t0[~zero], t1[~zero], HB[~zero], n[~zero]
-    y = _dual_active_set_arrays(y0, y1, t0 / n, t1 / n, HB / n, floor, extra)
+    y = _dual_active_set(y0, y1, _stacked(t0 / n, t1 / n, HB / n, extra), floor)
     if y is None or y is INFEASIBLE:
         return None
     v1 = y[1] / l11

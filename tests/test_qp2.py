@@ -221,3 +221,59 @@ def test_polish_recovers_the_exact_optimum_from_a_perturbed_answer(m):
     cons = [((1.0,) + (0.0,) * (m - 1), 0.0)] * (MAX_CANDIDATES + 1)
     x = np.full(m, 0.3)
     assert np.array_equal(polish(np.zeros(m), x, cons, [1.0] * len(cons), -np.ones(m), np.ones(m)), x)
+
+
+def _active_set_instances(seed: int, count: int) -> list[tuple[float, float, np.ndarray, float]]:
+    """(r0, r1, M, floor) for ``qp2_kernel.active_set``: random rows and a box, with duplicated,
+    opposite, zero, axis-aligned and rounded (tied) rows among them."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        k = int(rng.integers(0, 30))
+        A, B = rng.normal(size=(k, 2)), rng.normal(size=k) * rng.choice([0.1, 1.0, 3.0])
+        if i % 2:
+            B = np.abs(B)  # u = 0 meets the rows: many optima, not only conflicts
+        if i % 5 == 1 and k >= 3:
+            A[1], A[2] = A[0], -A[0]
+        if i % 5 == 2 and k >= 2:
+            A[0], A[1] = 0.0, (1.0, 0.0)
+        if i % 5 == 3:
+            A, B = np.round(A, 1), np.round(B, 1)
+        lo, hi = -rng.uniform(0.1, 3.0, 2), rng.uniform(0.1, 3.0, 2)
+        box = box_constraints(((lo[0], hi[0]), (lo[1], hi[1])))
+        M = np.vstack([np.column_stack([A, B]), np.array(box)])
+        out.append((*map(float, rng.normal(size=2) * 2.0), M, -1e-9 * (1.0 + float(np.abs(M[:, 2]).max()))))
+    return out
+
+
+def _hex(result) -> str:
+    """An ``active_set`` result with every number written exactly."""
+    return " ".join(float(v).hex() for v in result)
+
+
+def test_the_compiled_active_set_gives_the_floats_of_its_python_source():
+    """``qp2_kernel.active_set`` compiled and interpreted (NUMBA_DISABLE_JIT, another process): the
+    same status, the same active constraints and u bit for bit, on 3000 QPs of which many are
+    degenerate; and the filter's list and array paths (few and many rows) share one compilation."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from c3bf_mj import qp2_kernel
+
+    script = ("import sys; sys.path.insert(0, 'tests'); from test_qp2 import _active_set_instances, _hex; "
+              "from c3bf_mj.qp2_kernel import active_set\n"
+              "for r0, r1, M, f in _active_set_instances(7, 3000): print(_hex(active_set(r0, r1, M, f)))")
+    python = subprocess.run([sys.executable, "-c", script], env={**os.environ, "NUMBA_DISABLE_JIT": "1"},
+                            cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True,
+                            check=True).stdout.splitlines()
+    compiled = [qp2_kernel.active_set(r0, r1, M, f) for r0, r1, M, f in _active_set_instances(7, 3000)]
+    assert {0, 1} <= {int(c[0]) for c in compiled}  # optima and conflicts both occur
+    assert [_hex(c) for c in compiled] == python
+    box = ((-1.0, 1.0), (-1.0, 1.0))
+    hard_optimum(2.0, 0.5, [(1.0, 0.0)], [-0.5], box)
+    many = Rows(np.zeros(20), np.full(20, 0.5), np.tile([-1.0, 0.0], (20, 1)), np.zeros(20), np.zeros(20, dtype=bool))
+    res = SafetyFilter(np.array([-1.0, -1.0]), np.array([1.0, 1.0]), 40, solver="exact2").solve(np.array([2.0, 0.5]), many)
+    assert res.status == Status.SOLVED and res.u.tolist() == [0.5, 0.5]  # u0 <= 0.5, through the array path
+    assert len(qp2_kernel.active_set.signatures) == 1
