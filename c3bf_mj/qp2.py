@@ -36,62 +36,43 @@ def box_constraints(box) -> list[tuple[float, float, float]]:
 
 
 def hard_optimum(r0: float, r1: float, lg, b, box):
-    """The optimum ``(u0, u1)`` of ``min |u - r|^2, a u + b >= 0 (rows lg, b), box``,
+    """The optimum ``(u0, u1)`` of ``min |u - r|^2, a u + b >= 0 (rows lg (k, 2), b (k,)), box``,
     :data:`INFEASIBLE`, or None (undecided: PIQP decides then).
 
     A dual active-set method: from u = r, add the most violated constraint to the (at most two)
     active ones, move to the optimum of the QP with only those constraints (enumerating their
-    subsets), and repeat until every constraint holds to 1e-9 (1 + max |b|) (the polish's
-    tolerance). Each restricted QP relaxes the full one, so a point optimal for it and feasible
-    for all is the optimum, and a restricted QP with no feasible point proves the full one has none.
+    subsets of at most two, with the expressions of :func:`c3bf_mj.qp_polish.polish`, so both give
+    the same numbers), and repeat until every constraint holds to 1e-9 (1 + max |b|) (the polish's
+    tolerance); ties for the most violated go to the first, the box after the rows. Each restricted
+    QP relaxes the full one, so a point optimal for it and feasible for all is the optimum, and a
+    restricted QP with no feasible point proves the full one has none. The loop is compiled
+    (``qp2_kernel.active_set``).
     """
     (lo0, hi0), (lo1, hi1) = box
-    cons = [(a, c, bb) for (a, c), bb in zip(lg, b)] + box_constraints(box)
-    floor = -1e-9 * (1.0 + max(max(map(abs, b), default=0.0), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
-    out = _dual_active_set(r0, r1, cons, floor)
+    L = np.ascontiguousarray(lg, dtype=float).reshape(-1, 2)
+    B = np.ascontiguousarray(b, dtype=float).reshape(-1)
+    floor = -1e-9 * (1.0 + max(float(np.abs(B).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
+    out = _dual_active_set(r0, r1, L, B, box_constraints(box), floor)
     if out is None or out is INFEASIBLE:
         return out
     return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
 
 
-def _dual_active_set(r0: float, r1: float, cons, floor: float):
-    """(u0, u1) of ``min |u - r|^2`` over ``cons`` (k, 3) (a list of (a, c, b), or an array), by the
-    dual active-set method: from u = r, add the most violated constraint to the (at most two)
-    active ones, move to the optimum of the QP with only those constraints (enumerating their
-    subsets of at most two, with the expressions of :func:`c3bf_mj.qp_polish.polish`, so both give
-    the same numbers), and repeat until every constraint holds to ``floor``; ties for the most
-    violated go to the first. Compiled (``qp2_kernel.active_set``). INFEASIBLE when a restricted
-    QP has no feasible point and :func:`infeasible` proves it, None when undecided."""
+def _dual_active_set(r0: float, r1: float, L: np.ndarray, B: np.ndarray, extra, floor: float):
+    """(u0, u1) of ``min |u - r|^2`` over the rows ``L u + B >= 0`` (L (k, 2), B (k,)) and then the
+    few ``extra`` (a, c, b), by the compiled loop of :func:`hard_optimum`; INFEASIBLE when a
+    restricted QP has no feasible point and :func:`infeasible` proves it, None when undecided."""
     from c3bf_mj.qp2_kernel import active_set  # Numba loads with the first active tick
 
-    M = np.array(cons, dtype=float).reshape(-1, 3)
-    status, u0, u1, n, *S = active_set(float(r0), float(r1), M, float(floor))
+    E = np.array(extra, dtype=float).reshape(-1, 3)
+    status, u0, u1, n, *S = active_set(float(r0), float(r1), L, B, E, float(floor))
     if status == 0:
         return u0, u1
     if status == 1:
-        return INFEASIBLE if infeasible([tuple(M[j].tolist()) for j in S[:n]], floor) else None
+        k = B.size
+        cons = [(float(L[j, 0]), float(L[j, 1]), float(B[j])) if j < k else tuple(E[j - k].tolist()) for j in S[:n]]
+        return INFEASIBLE if infeasible(cons, floor) else None
     return None
-
-
-def hard_optimum_arrays(r0: float, r1: float, A0, A1, B, box, floor: float | None = None):
-    """:func:`hard_optimum` with the rows as arrays ``A0 u0 + A1 u1 + B >= 0`` (k,): the same
-    iterations and the same floats, for many rows."""
-    (lo0, hi0), (lo1, hi1) = box
-    if floor is None:
-        floor = -1e-9 * (1.0 + max(float(np.abs(B).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
-    out = _dual_active_set(r0, r1, _stacked(A0, A1, B, box_constraints(box)), floor)
-    if out is None or out is INFEASIBLE:
-        return out
-    return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
-
-
-def _stacked(A0, A1, B, extra) -> np.ndarray:
-    """The rows (k,) and then the few ``extra`` (a, c, b) as one (k + e, 3) array."""
-    k = B.size
-    M = np.empty((k + len(extra), 3))
-    M[:k, 0], M[:k, 1], M[:k, 2] = A0, A1, B
-    M[k:] = extra
-    return M
 
 
 def infeasible(cons: list, floor: float) -> bool:
@@ -181,7 +162,7 @@ def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
         if (HB[zero] < floor).any():
             return None
         t0, t1, HB, n = t0[~zero], t1[~zero], HB[~zero], n[~zero]
-    y = _dual_active_set(y0, y1, _stacked(t0 / n, t1 / n, HB / n, extra), floor)
+    y = _dual_active_set(y0, y1, np.column_stack((t0 / n, t1 / n)), HB / n, extra, floor)
     if y is None or y is INFEASIBLE:
         return None
     v1 = y[1] / l11

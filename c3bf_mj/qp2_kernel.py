@@ -2,11 +2,12 @@
 same floats.
 
 With many rows (30 obstacles: 64) the loop's residual passes and the enumeration of the restricted
-QPs were most of an active tick, in Python. Here the constraints are the rows of one array (the box
-after the barrier rows); ties for the most violated go to the first, as ``list.index`` did. The
-Farkas check that follows a restricted QP without a feasible point stays in Python
-(``qp2.infeasible``: it uses ``math.hypot``, whose CPython algorithm Numba does not share). ``tests/test_qp2.py`` checks the compiled loop against
-this source run uncompiled (``NUMBA_DISABLE_JIT``), bit for bit.
+QPs were most of an active tick, in Python. Here the constraints are the barrier rows (the arrays
+the filter has) followed by the box; ties for the most violated go to the first, as ``list.index``
+did. The Farkas check that follows a restricted QP without a feasible point stays in Python
+(``qp2.infeasible``: it uses ``math.hypot``, whose CPython algorithm Numba does not share).
+``tests/test_qp2.py`` checks the compiled loop against this source run uncompiled
+(``NUMBA_DISABLE_JIT``), bit for bit.
 """
 
 from __future__ import annotations
@@ -18,22 +19,31 @@ _compile = njit(cache=True)
 
 
 @_compile
-def _all_hold(M, S, n, u0, u1, floor):
+def _cons(L, off, E, j):
+    """Constraint j as (a, c, b): row j of (L, off), or row j - k of E beyond the k rows."""
+    k = off.size
+    if j < k:
+        return L[j, 0], L[j, 1], off[j]
+    return E[j - k, 0], E[j - k, 1], E[j - k, 2]
+
+
+@_compile
+def _all_hold(L, off, E, S, n, u0, u1, floor):
     """Whether each constraint S[:n] holds at u to ``floor``."""
     for t in range(n):
-        j = S[t]
-        if not M[j, 0] * u0 + M[j, 1] * u1 + M[j, 2] >= floor:
+        a, c, b = _cons(L, off, E, S[t])
+        if not a * u0 + c * u1 + b >= floor:
             return False
     return True
 
 
 @_compile
-def _restricted(r0, r1, M, S, n, floor):
+def _restricted(r0, r1, L, off, E, S, n, floor):
     """``min |u - r|^2`` over the constraints S[:n] (n <= 3) by enumerating their subsets of at
     most two, with the expressions of ``qp_polish.polish``: (found, u0, u1, count, p0, p1), p0 and
     p1 the positions in S of the ``count`` active ones."""
     if n == 1:  # the loops below for one constraint, unrolled
-        a, c, bb = M[S[0], 0], M[S[0], 1], M[S[0], 2]
+        a, c, bb = _cons(L, off, E, S[0])
         v = a * r0 + c * r1 + bb
         if v >= floor:
             return True, r0, r1, 0, -1, -1
@@ -45,10 +55,10 @@ def _restricted(r0, r1, M, S, n, floor):
         if a * u0 + c * u1 + bb >= floor:
             return True, u0, u1, 1, 0, -1
         return False, r0, r1, 0, -1, -1
-    if _all_hold(M, S, n, r0, r1, floor):
+    if _all_hold(L, off, E, S, n, r0, r1, floor):
         return True, r0, r1, 0, -1, -1
     for j in range(n):
-        a, c, bb = M[S[j], 0], M[S[j], 1], M[S[j], 2]
+        a, c, bb = _cons(L, off, E, S[j])
         if a * r0 + c * r1 + bb >= 0.0:
             continue
         aa = a * a + c * c
@@ -56,12 +66,12 @@ def _restricted(r0, r1, M, S, n, floor):
             continue
         mu = -(a * r0 + c * r1 + bb) / aa
         u0, u1 = r0 + mu * a, r1 + mu * c
-        if _all_hold(M, S, n, u0, u1, floor):
+        if _all_hold(L, off, E, S, n, u0, u1, floor):
             return True, u0, u1, 1, j, -1
     for i in range(n):  # the pairs in the order of itertools.combinations
         for j in range(i + 1, n):
-            a, c, bb = M[S[i], 0], M[S[i], 1], M[S[i], 2]
-            d, e, f = M[S[j], 0], M[S[j], 1], M[S[j], 2]
+            a, c, bb = _cons(L, off, E, S[i])
+            d, e, f = _cons(L, off, E, S[j])
             det = a * e - c * d
             if abs(det) < 1e-12 * (1.0 + max(abs(a), abs(c), abs(d), abs(e))) ** 2:
                 continue
@@ -69,25 +79,26 @@ def _restricted(r0, r1, M, S, n, floor):
             g0, g1 = u0 - r0, u1 - r1  # = A^T mu
             if (g0 * e - g1 * d) / det < -1e-9 or (a * g1 - c * g0) / det < -1e-9:
                 continue
-            if _all_hold(M, S, n, u0, u1, floor):
+            if _all_hold(L, off, E, S, n, u0, u1, floor):
                 return True, u0, u1, 2, i, j
     return False, r0, r1, 0, -1, -1
 
 
 @_compile
-def active_set(r0, r1, M, floor):
-    """``qp2``'s dual active-set method over the constraints M (k, 3), row j meaning
-    ``M[j, 0] u0 + M[j, 1] u1 + M[j, 2] >= 0``: (status, u0, u1, n, s0, s1, s2). status 0: u is
-    the optimum; 1: the restricted QP over the constraints s0..s2 (the first n) has no feasible
-    point (the Farkas check decides); 2: undecided."""
-    total = M.shape[0]
+def active_set(r0, r1, L, off, E, floor):
+    """``qp2``'s dual active-set method over the rows ``L[j] u + off[j] >= 0`` (L (k, 2), off (k,))
+    and then the constraints E (e, 3), ``E[i, :2] u + E[i, 2] >= 0`` (the box): (status, u0, u1, n,
+    s0, s1, s2). status 0: u is the optimum; 1: the restricted QP over the constraints s0..s2 (the
+    first n, numbered rows first) has no feasible point (the Farkas check decides); 2: undecided."""
+    total = off.size + E.shape[0]
     u0, u1 = r0, r1
     S = np.zeros(3, dtype=np.int64)
     act0, act1, nact = -1, -1, 0
     for _ in range(2 * total + 2):
         jw, worst = -1, 0.0
         for j in range(total):
-            v = M[j, 0] * u0 + M[j, 1] * u1 + M[j, 2]
+            a, c, bb = _cons(L, off, E, j)
+            v = a * u0 + c * u1 + bb
             if jw < 0 or v < worst:
                 jw, worst = j, v
         if jw < 0 or worst >= floor:
@@ -99,7 +110,7 @@ def active_set(r0, r1, M, floor):
             S[0], S[1], n = act0, jw, 2
         else:
             S[0], S[1], S[2], n = act0, act1, jw, 3
-        found, u0, u1, count, p0, p1 = _restricted(r0, r1, M, S, n, floor)
+        found, u0, u1, count, p0, p1 = _restricted(r0, r1, L, off, E, S, n, floor)
         if not found:
             return 1, u0, u1, n, S[0], S[1], S[2]
         act0 = S[p0] if count > 0 else -1
@@ -110,4 +121,5 @@ def active_set(r0, r1, M, floor):
 
 def warm() -> None:
     """Compile (or load from the cache) the kernel: one solve of a small QP."""
-    active_set(1.0, 1.0, np.array([[-1.0, 0.0, 0.5], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [0.0, -1.0, 1.0]]), -1e-9)
+    box = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 1.0], [0.0, -1.0, 1.0]])
+    active_set(1.0, 1.0, np.array([[-1.0, 0.0]]), np.array([0.5]), box, -1e-9)

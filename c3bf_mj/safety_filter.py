@@ -29,7 +29,7 @@ import piqp
 
 from c3bf_mj.barriers import Rows
 from c3bf_mj.errors import StateError
-from c3bf_mj.qp2 import INFEASIBLE, box_constraints, hard_optimum, hard_optimum_arrays, soft_optimum
+from c3bf_mj.qp2 import INFEASIBLE, box_constraints, hard_optimum, soft_optimum
 from c3bf_mj.qp_polish import polish
 from c3bf_mj.status import Status
 
@@ -166,7 +166,7 @@ class SafetyFilter:
             (lo0, hi0), (lo1, hi1) = self._box
             u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)  # = min(max(r, lo), hi), NaN kept
             u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
-            big = k > self.SMALL  # many rows: residuals and the exact QP's passes in numpy (the same floats)
+            big = k > self.SMALL  # many rows: the residuals in numpy (the same floats)
             if big:
                 A0, A1, B = rows.lg[:, 0], rows.lg[:, 1], rows.offset
                 res = A0 * u0 + A1 * u1 + B
@@ -182,7 +182,7 @@ class SafetyFilter:
                 return self._solve(t0, u_ref, rows, u_brake)
             known = False
             if self.exact:
-                u = hard_optimum_arrays(r0, r1, A0, A1, B, self._box) if big else hard_optimum(r0, r1, lg, b, self._box)
+                u = hard_optimum(r0, r1, rows.lg, rows.offset, self._box)
                 if u is INFEASIBLE:
                     known = self.exact_slack
                 elif u is not None:
@@ -317,8 +317,7 @@ class SafetyFilter:
         """The optimum of the hard QP, or None when there is none: ``exact2`` by
         :func:`~c3bf_mj.qp2.hard_optimum`, else (or when that cannot decide) PIQP, polished."""
         if self.exact_slack:
-            u = hard_optimum_arrays(float(u_ref[0]), float(u_ref[1]), rows.lg[:, 0], rows.lg[:, 1], rows.offset,
-                                    self._box)
+            u = hard_optimum(float(u_ref[0]), float(u_ref[1]), rows.lg, rows.offset, self._box)
             if u is INFEASIBLE:
                 return None
             if u is not None:

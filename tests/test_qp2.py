@@ -223,9 +223,9 @@ def test_polish_recovers_the_exact_optimum_from_a_perturbed_answer(m):
     assert np.array_equal(polish(np.zeros(m), x, cons, [1.0] * len(cons), -np.ones(m), np.ones(m)), x)
 
 
-def _active_set_instances(seed: int, count: int) -> list[tuple[float, float, np.ndarray, float]]:
-    """(r0, r1, M, floor) for ``qp2_kernel.active_set``: random rows and a box, with duplicated,
-    opposite, zero, axis-aligned and rounded (tied) rows among them."""
+def _active_set_instances(seed: int, count: int) -> list[tuple]:
+    """(r0, r1, L, off, E, floor) for ``qp2_kernel.active_set``: random rows and a box, with
+    duplicated, opposite, zero, axis-aligned and rounded (tied) rows among them."""
     rng = np.random.default_rng(seed)
     out = []
     for i in range(count):
@@ -240,9 +240,9 @@ def _active_set_instances(seed: int, count: int) -> list[tuple[float, float, np.
         if i % 5 == 3:
             A, B = np.round(A, 1), np.round(B, 1)
         lo, hi = -rng.uniform(0.1, 3.0, 2), rng.uniform(0.1, 3.0, 2)
-        box = box_constraints(((lo[0], hi[0]), (lo[1], hi[1])))
-        M = np.vstack([np.column_stack([A, B]), np.array(box)])
-        out.append((*map(float, rng.normal(size=2) * 2.0), M, -1e-9 * (1.0 + float(np.abs(M[:, 2]).max()))))
+        E = np.array(box_constraints(((lo[0], hi[0]), (lo[1], hi[1]))))
+        floor = -1e-9 * (1.0 + max(float(np.abs(B).max(initial=0.0)), float(np.abs(E[:, 2]).max())))
+        out.append((*map(float, rng.normal(size=2) * 2.0), np.ascontiguousarray(A), B, E, floor))
     return out
 
 
@@ -264,11 +264,11 @@ def test_the_compiled_active_set_gives_the_floats_of_its_python_source():
 
     script = ("import sys; sys.path.insert(0, 'tests'); from test_qp2 import _active_set_instances, _hex; "
               "from c3bf_mj.qp2_kernel import active_set\n"
-              "for r0, r1, M, f in _active_set_instances(7, 3000): print(_hex(active_set(r0, r1, M, f)))")
+              "for args in _active_set_instances(7, 3000): print(_hex(active_set(*args)))")
     python = subprocess.run([sys.executable, "-c", script], env={**os.environ, "NUMBA_DISABLE_JIT": "1"},
                             cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True,
                             check=True).stdout.splitlines()
-    compiled = [qp2_kernel.active_set(r0, r1, M, f) for r0, r1, M, f in _active_set_instances(7, 3000)]
+    compiled = [qp2_kernel.active_set(*args) for args in _active_set_instances(7, 3000)]
     assert {0, 1} <= {int(c[0]) for c in compiled}  # optima and conflicts both occur
     assert [_hex(c) for c in compiled] == python
     box = ((-1.0, 1.0), (-1.0, 1.0))
