@@ -20,6 +20,7 @@ A constraint is a float triple ``(a, c, b)`` meaning ``a u0 + c u1 + b >= 0``.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -52,19 +53,25 @@ def hard_optimum(r0: float, r1: float, lg, b, box):
     L = np.ascontiguousarray(lg, dtype=float).reshape(-1, 2)
     B = np.ascontiguousarray(b, dtype=float).reshape(-1)
     floor = -1e-9 * (1.0 + max(float(np.abs(B).max(initial=0.0)), abs(lo0), abs(lo1), abs(hi0), abs(hi1)))
-    out = _dual_active_set(r0, r1, L, B, box_constraints(box), floor)
+    out = _dual_active_set(r0, r1, L, B, _box_rows(lo0, hi0, lo1, hi1), floor)
     if out is None or out is INFEASIBLE:
         return out
     return min(max(out[0], lo0), hi0), min(max(out[1], lo1), hi1)
 
 
-def _dual_active_set(r0: float, r1: float, L: np.ndarray, B: np.ndarray, extra, floor: float):
+@functools.lru_cache(maxsize=64)
+def _box_rows(lo0: float, hi0: float, lo1: float, hi1: float) -> np.ndarray:
+    """:func:`box_constraints` as a (4, 3) array, made once per box (a filter's box is fixed; the
+    kernel only reads it, and a read-only array would be a second compiled signature)."""
+    return np.array(box_constraints(((lo0, hi0), (lo1, hi1))), dtype=float)
+
+
+def _dual_active_set(r0: float, r1: float, L: np.ndarray, B: np.ndarray, E: np.ndarray, floor: float):
     """(u0, u1) of ``min |u - r|^2`` over the rows ``L u + B >= 0`` (L (k, 2), B (k,)) and then the
-    few ``extra`` (a, c, b), by the compiled loop of :func:`hard_optimum`; INFEASIBLE when a
-    restricted QP has no feasible point and :func:`infeasible` proves it, None when undecided."""
+    few constraints E (e, 3) (the box), by the compiled loop of :func:`hard_optimum`; INFEASIBLE when
+    a restricted QP has no feasible point and :func:`infeasible` proves it, None when undecided."""
     from c3bf_mj.qp2_kernel import active_set  # Numba loads with the first active tick
 
-    E = np.array(extra, dtype=float).reshape(-1, 3)
     status, u0, u1, n, *S = active_set(float(r0), float(r1), L, B, E, float(floor))
     if status == 0:
         return u0, u1
@@ -162,7 +169,7 @@ def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
         if (HB[zero] < floor).any():
             return None
         t0, t1, HB, n = t0[~zero], t1[~zero], HB[~zero], n[~zero]
-    y = _dual_active_set(y0, y1, np.column_stack((t0 / n, t1 / n)), HB / n, extra, floor)
+    y = _dual_active_set(y0, y1, np.column_stack((t0 / n, t1 / n)), HB / n, np.array(extra), floor)
     if y is None or y is INFEASIBLE:
         return None
     v1 = y[1] / l11
