@@ -15,10 +15,8 @@ registered robot's own model). ``tests/test_fast_paths.py`` checks kernel and Py
 
 from __future__ import annotations
 
-import hashlib
-import inspect
 import math
-from pathlib import Path
+import sys
 
 import numpy as np
 from numba import njit
@@ -26,6 +24,7 @@ from numba import njit
 from c3bf_mj import manoeuvres
 from c3bf_mj.dynamics import base, bicycle, point_mass, unicycle
 from c3bf_mj.dynamics.base import ControlModel
+from c3bf_mj.kernel_cache import drop_stale_cache
 
 REST = manoeuvres.REST  # m/s (and rad/s): at rest (a constant of the compiled code)
 # The one place outside vehicles/ that selects by control model (tests/test_vehicles.py exempts it):
@@ -36,31 +35,7 @@ _BRAKE, _TURN, _SWERVE = 0, 1, 2
 _KINDS = {unicycle.Unicycle: _UNICYCLE, bicycle.Bicycle: _BICYCLE, point_mass.PointMass: _POINT_MASS}
 
 
-def _drop_stale_cache() -> None:
-    """Numba checks a cached function against its own file only, but the kernel compiles the
-    models' functions of ``dynamics/`` (and ``manoeuvres.REST``) into itself: a digest of those
-    sources is kept beside the cache (in the package's ``__pycache__``), and when it changes the
-    kernel's cache is dropped."""
-    sources = "".join(inspect.getsource(m) for m in (base, bicycle, point_mass, unicycle, manoeuvres,
-                                                  inspect.getmodule(_drop_stale_cache)))
-    digest = hashlib.sha256(sources.encode()).hexdigest()
-    cache = Path(__file__).parent / "__pycache__"
-    stamp = cache / "manoeuvre_kernel.sources"
-    try:
-        if stamp.read_text() == digest:
-            return
-    except OSError:
-        pass
-    try:
-        for p in cache.glob("manoeuvre_kernel.*.nb[ic]"):
-            p.unlink(missing_ok=True)
-        cache.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:  # a read-only install: its sources do not change either
-        pass
-
-
-_drop_stale_cache()
+drop_stale_cache("manoeuvre_kernel", (base, bicycle, point_mass, unicycle, manoeuvres, sys.modules[__name__]))
 _compile = njit(cache=True)
 _unicycle_step, _unicycle_brake = _compile(unicycle.step_floats), _compile(unicycle.brake_floats)
 _bicycle_step, _bicycle_brake = _compile(bicycle.step_floats), _compile(bicycle.brake_floats)

@@ -31,6 +31,7 @@ from c3bf_mj.scenario import Scenario
 from c3bf_mj.status import Status
 
 BINDING = 1e-9  # a row with residual lg u* + b at or below this is active (binding or relaxed) at u*
+COMPILED = True  # the float path through ``row_kernel`` where it applies (False: Python; tests, benchmarks)
 
 
 class TickRecord(NamedTuple):
@@ -165,6 +166,11 @@ class SafetyLayer:
                                            for b in (self.barrier, self.backup))
         self.fixed = coupling.rows(model, None, 0.0)  # state-independent: built once per run
         self.fixed_tuples = _row_tuples(self.fixed)
+        self._screen = None  # (row_kernel.screen, its run-constant arguments) where the kernel applies
+        if self.scalar and COMPILED:
+            from c3bf_mj import row_kernel  # Numba loads with the first run, not with the CLI
+
+            self._screen = row_kernel.layer_args(self)
         self._cone_r = None  # the cone radii while they do not change (no margin policy)
         self._no_row = _frozen(np.full(k, np.nan))
         self._none = _frozen(np.zeros(k, dtype=bool))
@@ -235,6 +241,8 @@ class SafetyLayer:
         """The tick through the barriers' scalar paths when clip(u_ref) clearly satisfies every row;
         otherwise (the QP binds, 5-10 % of ticks) through ``_array``, so the QP sees exactly the
         rows of the array path (the MuJoCo loop turns 1e-18 in u into 1e-9 in h within seconds)."""
+        if self._screen is not None:
+            return self._screened(model, obs, sensed, x_hat, u_ref, t)
         k, barrier = obs.count, self.barrier
         h = lg_norm = self._no_row
         inside = self._none
@@ -268,6 +276,22 @@ class SafetyLayer:
             return _Decision(FilterResult(qp.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
                              row_offset, self._none)
         return self._array(model, obs, sensed, x_hat, u_ref, t)
+
+    def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
+        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers."""
+        screen, args = self._screen
+        verdict, h, lg, inside, row_offset = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd,
+                                                    obs.radius, sensed, *args)
+        lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
+        if verdict == 2:  # filter none
+            return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
+                             self._no_row, self._none)
+        if verdict != 1:  # a row violated or tight at clip(u_ref): the arrays decide
+            return self._array(model, obs, sensed, x_hat, u_ref, t)
+        if self.evade is not None:
+            self.evade.reset()
+        return _Decision(FilterResult(self.qp.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
+                         row_offset, self._none)
 
     def _array(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
         """Barrier rows through ``value_and_gradient`` / ``rows_from`` (any barrier), then the QP."""

@@ -114,6 +114,51 @@ def test_many_obstacle_scalar_terms_on_arrays_equal_the_float_loop(robot, monkey
     assert inside_seen > 0  # the inside branch was exercised
 
 
+def _layer(robot, filter_type, backup, k):
+    from c3bf_mj.safety_layer import SafetyLayer
+
+    scn = parse_scenario({
+        "name": "screened", "robot": robot, "plant": "kinematic", "duration": 1.0, "initial": {"v": 1.0},
+        "reference": {"type": "velocity_p", "v_des": 1.0},
+        "filter": {"type": filter_type, "sensing_radius": 2.5, "backup": backup},
+        "obstacles": [{"name": f"post{i}", "shape": {"type": "circle", "radius": 0.3},
+                       "motion": {"type": "static", "position": [3.0 + i, 0.0]}} for i in range(k)]}, "screened")
+    spec = scn.robot_spec()
+    model = spec.control_model(heading=scn.initial.theta)
+    return SafetyLayer(scn, spec, model, scn.obstacle_field())
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot):
+    """``row_kernel.screen`` against ``SafetyLayer._scalar`` in Python: every field of the
+    decision equal as floats, on random states, obstacles (some inside the cone's circle or the
+    footprint, 0 to 20 of them), sensing masks and references (inside and outside the bounds)."""
+    rng = np.random.default_rng(11)
+    seen = {"inactive": 0, "arrays": 0, "inside": 0}
+    filters = (("c3bf", "braking"), ("c3bf", "none"), ("none", "none"))
+    for (filter_type, backup), k in itertools.product(filters, (0, 1, 3, 6, 20)):
+        layer = _layer(robot, filter_type, backup, k)  # rows sized for its field's k obstacles
+        python = _layer(robot, filter_type, backup, k)  # its own QP and evasion state, the same history
+        assert layer._screen is not None
+        python._screen = None
+        model = layer.model
+        for _ in range(60):
+            o, x = _obstacles(rng, k), random_state(model, rng)
+            obs = ObstacleStates(o.c, o.cd, o.cdd, o.radius, np.c_[o.radius, o.radius], np.zeros(k))  # the evasion's shapes
+            sensed = rng.random(k) < 0.8
+            u_ref = rng.uniform(1.5 * model.u_min, 1.5 * model.u_max)
+            fast = layer._scalar(model, None, obs, sensed, x, u_ref, 0.0)
+            ref = python._scalar(model, model.kinematics(x), obs, sensed, x, u_ref, 0.0)
+            for name, a, b in zip(ref._fields, ref, fast):
+                if name == "res":
+                    assert np.array_equal(a.u, b.u) and a[1:4] == b[1:4], (a, b)  # all but solve_us
+                else:
+                    np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
+            seen["inactive" if not ref.res.active else "arrays"] += 1
+            seen["inside"] += int(np.asarray(ref.inside).any())
+    assert min(seen.values()) > 20, seen  # both paths and the inside rows were exercised
+
+
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_speed_limit_scalar_rows_equal_rows(robot):
     spec = load_robot(robot)

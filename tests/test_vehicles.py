@@ -164,10 +164,10 @@ DISPATCH = re.compile(r"\bkind\s*[!=]=|[!=]=\s*[\"'](unicycle|bicycle|point_mass
 # as data, e.g. a key of the paper's Table I or a tuple of robots to iterate over, is not dispatch)
 NAME_DISPATCH = re.compile(r"[!=]=\s*[\"'](" + "|".join(MODELS) + r")[\"']|\bin\s*\(\s*[\"'](" + "|".join(MODELS) + ")")
 #: the package outside the vehicle modules, and the test helpers every test module shares
-#: (the compiled rollout kernel mirrors the control models in Numba, which cannot call a model object:
-#: it is the one module beside them that selects by model; see its comment)
+#: (the compiled rollout and row kernels mirror the control models in Numba, which cannot call a model
+#: object: they are the modules beside them that select by model; see manoeuvre_kernel's comment)
 CHECKED = sorted(p for p in (ROOT / "c3bf_mj").rglob("*.py") if ROOT / "c3bf_mj" / "vehicles" not in p.parents
-                 and p.name != "manoeuvre_kernel.py") + [ROOT / "tests" / "conftest.py", ROOT / "tests" / "fd.py"]
+                 and p.name not in ("manoeuvre_kernel.py", "row_kernel.py")) + [ROOT / "tests" / "conftest.py", ROOT / "tests" / "fd.py"]
 
 
 @pytest.mark.parametrize("pattern", [DISPATCH, NAME_DISPATCH], ids=["kind", "robot_name"])

@@ -151,6 +151,7 @@ class BrakingBackup(Barrier):
         w = math.sqrt(vt0 * vt0 + vt1 * vt1 + eps2)
         stop = w / (2.0 * decel) + tau
         dw = [(vt0 * a + vt1 * b) / w for a, b in zip(Jv0, Jv1)]  # dw/dx (n,)
+        om = w_om = yb = stop_r = 0.0
         if wi is not None:
             om = x[wi]
             w_om = math.sqrt(om * om + eps2)
@@ -162,69 +163,93 @@ class BrakingBackup(Barrier):
         proj = [(sum(map(mul, Jv0, col)), sum(map(mul, Jv1, col)), sum(map(mul, dw, col)), col[0], col[1],
                  0.0 if ti is None else col[ti], 0.0 if wi is None else col[wi]) for col in cols]
         C, CD, _, RAD = obstacles.scalar
+        params = (lo0, lo1, hi0, hi1, self.rho_r, self.margin, vt0, vt1, eps2, stop, decel, ti is not None,
+                  wi is not None, om, w_om, yb, stop_r)
         out = []
         for i in range(len(C)) if index is None else index:
             (cx, cy), (dx, dy) = C[i], CD[i]
-            r0, r1 = cx - px, cy - py  # rel = c - p
-            b0, b1 = r0 * c + r1 * s, -r0 * s + r1 * c  # R^T rel
-            e0, e1 = b0 - min(max(b0, lo0), hi0), b1 - min(max(b1, lo1), hi1)
-            rho = math.sqrt(e0 * e0 + e1 * e1)
-            inside = rho <= 1e-12
-            if inside:
-                d0, d1 = min(b0 - lo0, hi0 - b0), min(b1 - lo1, hi1 - b1)
-                if d0 <= d1:
-                    nb0, nb1, gap = (-1.0 if b0 - lo0 < hi0 - b0 else 1.0), 0.0, -d0
-                else:
-                    nb0, nb1, gap = 0.0, (-1.0 if b1 - lo1 < hi1 - b1 else 1.0), -d1
-                N00 = N01 = N10 = N11 = 0.0
-            else:
-                q = max(rho, 1e-300)
-                nb0, nb1, gap = e0 / q, e1 / q, rho
-                k0 = (1.0 if abs(e0) > 0.0 else 0.0) * (1.0 / q)
-                k1 = (1.0 if abs(e1) > 0.0 else 0.0) * (1.0 / q)
-                # Nb = (I - nb nb^T) diag(clipped) / rho
-                N00, N01 = (1.0 - nb0 * nb0) * k0, (0.0 - nb0 * nb1) * k1
-                N10, N11 = (0.0 - nb1 * nb0) * k0, (1.0 - nb1 * nb1) * k1
-            d = gap - RAD[i] - self.rho_r - self.margin
-            n0, n1 = nb0 * c - nb1 * s, nb0 * s + nb1 * c  # R nb
-            # Nw = R Nb R^T
-            A00, A01 = c * N00 - s * N10, c * N01 - s * N11
-            A10, A11 = s * N00 + c * N10, s * N01 + c * N11
-            W00, W01 = A00 * c - A01 * s, A00 * s + A01 * c
-            W10, W11 = A10 * c - A11 * s, A10 * s + A11 * c
-            j0, j1 = -r1, r0  # J rel
-            db0, db1 = -(j0 * c + j1 * s), -(-j0 * s + j1 * c)  # dcb/dth = -R^T J rel
-            m0, m1 = N00 * db0 + N01 * db1, N10 * db0 + N11 * db1
-            dn0, dn1 = -n1 + (c * m0 - s * m1), n0 + (s * m0 + c * m1)  # J n + R Nb dcb/dth
-            sp = n0 * vt0 + n1 * vt1
-            root = math.sqrt(sp * sp + eps2)
-            sig, dsig = 0.5 * (sp + root), 0.5 * (1.0 + sp / root)
-            h = d - sig * stop
-            ds0, ds1 = vt0 * W00 + vt1 * W10, vt0 * W01 + vt1 * W11  # v_t^T dn/dc
-            ks = dsig * stop
-            hc0, hc1 = n0 - ks * ds0, n1 - ks * ds1  # dh/dc
-            s0, s1, s_th, s_om = -hc0, -hc1, 0.0, 0.0  # the sparse part of dh/dx
-            if ti is not None:
-                dd_dth = -(n0 * j0 + n1 * j1)
-                ds_dth = dn0 * vt0 + dn1 * vt1
-                s_th = dd_dth - ks * ds_dth
-            kw = sig / (2.0 * decel)
-            if wi is not None:
-                g_th = -(n0 * j0 + n1 * j1)
-                gc0 = -(W00 * j0 + W10 * j1) + -n1
-                gc1 = -(W01 * j0 + W11 * j1) + n0
-                g_dth = -(dn0 * j0 + dn1 * j1)
-                sr = -g_th * om
-                root_r = math.sqrt(sr * sr + eps2)
-                sig_r, dsig_r = 0.5 * (sr + root_r), 0.5 * (1.0 + sr / root_r)
-                h = h - sig_r * stop_r
-                kr = dsig_r * stop_r * -om
-                hr0, hr1 = kr * gc0, kr * gc1
-                hc0, hc1 = hc0 - hr0, hc1 - hr1
-                s0, s1 = s0 + hr0, s1 + hr1
-                s_th -= kr * g_dth
-                s_om -= dsig_r * stop_r * -g_th + sig_r * (om / w_om) / (2.0 * yb)
+            h, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, inside = braking_terms(c, s, px, py, cx, cy, RAD[i],
+                                                                                   *params)
             lfg = [s0 * c0 + s1 * c1 + s_th * c_th + s_om * c_om - (ks * (n0 * a + n1 * b) + kw * z)
                    for a, b, z, c0, c1, c_th, c_om in proj]
             out.append((h, lfg[0] + (hc0 * dx + hc1 * dy), tuple(lfg[1:]), inside))
         return out
+
+
+# -- one obstacle's terms in plain floats (only ``math``): ``scalar_terms`` above and ``row_kernel``
+# (compiled) run this same function, so both give the same numbers
+def braking_terms(c, s, px, py, cx, cy, rad, lo0, lo1, hi0, hi1, rho_r, margin, vt0, vt1, eps2, stop, decel, has_th, has_om,
+                  om, w_om, yb, stop_r):
+    """The backup's terms of one obstacle (centre c, bounding radius rad m) for a robot at (px, py)
+    with heading (cos, sin) = (c, s), footprint box [lo, hi] grown by rho_r, kept ``margin`` away (m), and
+    translational velocity vt; ``stop`` = |v_t|_eps / (2 a_b) + tau (s); with the yaw rate om a state
+    (has_om), w_om = |om|_eps, yb the yaw braking and stop_r its stop (s).
+
+    Returns (h, the sparse part of dh/dx (x, y, theta, omega), ks, kw, n (2), dh/dc (2), inside):
+    dh/dx = sparse - ks n^T Jvt - kw dw/dx, so the column (a, b, z, c0, c1, c_th, c_om) of
+    ``scalar_terms``' projections gives ``s0 c0 + s1 c1 + s_th c_th + s_om c_om - (ks (n0 a + n1 b) + kw z)``."""
+    r0, r1 = cx - px, cy - py  # rel = c - p
+    b0, b1 = r0 * c + r1 * s, -r0 * s + r1 * c  # R^T rel
+    # min and max spelt out as Python's (the first of equals: the compiled code keeps signed zeros)
+    q0 = lo0 if lo0 > b0 else b0
+    q1 = lo1 if lo1 > b1 else b1
+    e0, e1 = b0 - (hi0 if hi0 < q0 else q0), b1 - (hi1 if hi1 < q1 else q1)
+    rho = math.sqrt(e0 * e0 + e1 * e1)
+    inside = rho <= 1e-12
+    if inside:
+        d0, d1 = b0 - lo0, b1 - lo1
+        d0 = hi0 - b0 if hi0 - b0 < d0 else d0
+        d1 = hi1 - b1 if hi1 - b1 < d1 else d1
+        if d0 <= d1:
+            nb0, nb1, gap = (-1.0 if b0 - lo0 < hi0 - b0 else 1.0), 0.0, -d0
+        else:
+            nb0, nb1, gap = 0.0, (-1.0 if b1 - lo1 < hi1 - b1 else 1.0), -d1
+        N00 = N01 = N10 = N11 = 0.0
+    else:
+        q = 1e-300 if 1e-300 > rho else rho
+        nb0, nb1, gap = e0 / q, e1 / q, rho
+        k0 = (1.0 if abs(e0) > 0.0 else 0.0) * (1.0 / q)
+        k1 = (1.0 if abs(e1) > 0.0 else 0.0) * (1.0 / q)
+        # Nb = (I - nb nb^T) diag(clipped) / rho
+        N00, N01 = (1.0 - nb0 * nb0) * k0, (0.0 - nb0 * nb1) * k1
+        N10, N11 = (0.0 - nb1 * nb0) * k0, (1.0 - nb1 * nb1) * k1
+    d = gap - rad - rho_r - margin
+    n0, n1 = nb0 * c - nb1 * s, nb0 * s + nb1 * c  # R nb
+    # Nw = R Nb R^T
+    A00, A01 = c * N00 - s * N10, c * N01 - s * N11
+    A10, A11 = s * N00 + c * N10, s * N01 + c * N11
+    W00, W01 = A00 * c - A01 * s, A00 * s + A01 * c
+    W10, W11 = A10 * c - A11 * s, A10 * s + A11 * c
+    j0, j1 = -r1, r0  # J rel
+    db0, db1 = -(j0 * c + j1 * s), -(-j0 * s + j1 * c)  # dcb/dth = -R^T J rel
+    m0, m1 = N00 * db0 + N01 * db1, N10 * db0 + N11 * db1
+    dn0, dn1 = -n1 + (c * m0 - s * m1), n0 + (s * m0 + c * m1)  # J n + R Nb dcb/dth
+    sp = n0 * vt0 + n1 * vt1
+    root = math.sqrt(sp * sp + eps2)
+    sig, dsig = 0.5 * (sp + root), 0.5 * (1.0 + sp / root)
+    h = d - sig * stop
+    ds0, ds1 = vt0 * W00 + vt1 * W10, vt0 * W01 + vt1 * W11  # v_t^T dn/dc
+    ks = dsig * stop
+    hc0, hc1 = n0 - ks * ds0, n1 - ks * ds1  # dh/dc
+    s0, s1, s_th, s_om = -hc0, -hc1, 0.0, 0.0  # the sparse part of dh/dx
+    if has_th:
+        dd_dth = -(n0 * j0 + n1 * j1)
+        ds_dth = dn0 * vt0 + dn1 * vt1
+        s_th = dd_dth - ks * ds_dth
+    kw = sig / (2.0 * decel)
+    if has_om:
+        g_th = -(n0 * j0 + n1 * j1)
+        gc0 = -(W00 * j0 + W10 * j1) + -n1
+        gc1 = -(W01 * j0 + W11 * j1) + n0
+        g_dth = -(dn0 * j0 + dn1 * j1)
+        sr = -g_th * om
+        root_r = math.sqrt(sr * sr + eps2)
+        sig_r, dsig_r = 0.5 * (sr + root_r), 0.5 * (1.0 + sr / root_r)
+        h = h - sig_r * stop_r
+        kr = dsig_r * stop_r * -om
+        hr0, hr1 = kr * gc0, kr * gc1
+        hc0, hc1 = hc0 - hr0, hc1 - hr1
+        s0, s1 = s0 + hr0, s1 + hr1
+        s_th -= kr * g_dth
+        s_om -= dsig_r * stop_r * -g_th + sig_r * (om / w_om) / (2.0 * yb)
+    return h, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, inside

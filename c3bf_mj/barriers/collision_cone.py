@@ -148,17 +148,8 @@ class CollisionCone(Barrier):
         out = []
         for i in range(len(C)) if index is None else index:
             (cx, cy), (dx, dy), (ax, ay) = C[i], CD[i], CDD[i]
-            p0, p1, v0, v1 = cx - px, cy - py, dx - vx, dy - vy
-            r = RAD[i] + rr + mg
-            s2 = p0 * p0 + p1 * p1 - r * r
-            inside = s2 < ie2
-            root = math.sqrt(ie2 if inside else s2)
-            nv = math.sqrt(v0 * v0 + v1 * v1 + ve2)
-            h = p0 * v0 + p1 * v1 + nv * root
-            k = 0.0 if inside else nv / root
-            q = root / nv
-            dp0, dp1, dv0, dv1 = v0 + k * p0, v1 + k * p1, p0 + q * v0, p1 + q * v1
-            lf = -(dp0 * pf0 + dp1 * pf1) - (dv0 * vf0 + dv1 * vf1) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
+            h, lf, dp0, dp1, dv0, dv1, inside = cone_terms(px, py, vx, vy, pf0, pf1, vf0, vf1, cx, cy, dx, dy, ax, ay,
+                                                           RAD[i] + rr + mg, ie2, ve2)
             out.append((h, lf, tuple(-(dp0 * a + dp1 * b) - (dv0 * c + dv1 * d) for a, b, c, d in G), inside))
         return out
 
@@ -201,17 +192,13 @@ class CollisionCone(Barrier):
     @staticmethod
     def _closing_speed_scalar(kin, obstacles, i):
         """``closing_speed`` of obstacle i in floats: (h_in, lf, lg)."""
-        (px, py), (Jp0, Jp1), (vx, vy), (Jv0, Jv1), f, g = kin.p, kin.Jp, kin.v, kin.Jv, kin.f, kin.g
         C, CD, CDD, _ = obstacles.scalar
         (cx, cy), (dx, dy), (ax, ay) = C[i], CD[i], CDD[i]
-        p0, p1, v0, v1 = cx - px, cy - py, dx - vx, dy - vy
-        norm = max(math.sqrt(p0 * p0 + p1 * p1), 1e-9)
-        pv = p0 * v0 + p1 * v1
-        k = pv / norm**3
-        dp0, dp1, dv0, dv1 = v0 / norm - k * p0, v1 / norm - k * p1, p0 / norm, p1 / norm
+        (px, py), (Jp0, Jp1), (vx, vy), (Jv0, Jv1) = kin.p, kin.Jp, kin.v, kin.Jv
+        h, dp0, dp1, dv0, dv1 = closing_speed_terms(px, py, vx, vy, cx, cy, dx, dy)
         dh = [-(dp0 * a + dp1 * b) - (dv0 * c + dv1 * d) for a, b, c, d in zip(Jp0, Jp1, Jv0, Jv1)]
-        lf = sum(map(mul, dh, f)) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
-        return pv / norm, lf, tuple(sum(map(mul, dh, col)) for col in g)
+        lf = sum(map(mul, dh, kin.f)) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
+        return h, lf, tuple(sum(map(mul, dh, col)) for col in kin.g)
 
     @staticmethod
     def closing_speed(model, x, obstacles):
@@ -228,3 +215,33 @@ class CollisionCone(Barrier):
         dh_dx = -(dh_dp @ Jp) - (dh_dv @ Jv)
         dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
         return h, dh_dx, dh_dt
+
+
+# -- one obstacle's terms in plain floats (only ``math``): the scalar path above and ``row_kernel``
+# (compiled) run these same functions, so both give the same numbers
+def cone_terms(px, py, vx, vy, pf0, pf1, vf0, vf1, cx, cy, dx, dy, ax, ay, r, ie2, ve2):
+    """The cone of one obstacle (centre c, velocity d, acceleration a; cone radius r m) seen from
+    the reference point p with velocity v: (h, lf, dh/dp (2), dh/dv (2), inside), where
+    (pf0, pf1, vf0, vf1) are dp/dx f and dv/dx f; lg of an input column with projections
+    (a, b, c, d) is ``-(dp0 a + dp1 b) - (dv0 c + dv1 d)``."""
+    p0, p1, v0, v1 = cx - px, cy - py, dx - vx, dy - vy
+    s2 = p0 * p0 + p1 * p1 - r * r
+    inside = s2 < ie2
+    root = math.sqrt(ie2 if inside else s2)
+    nv = math.sqrt(v0 * v0 + v1 * v1 + ve2)
+    h = p0 * v0 + p1 * v1 + nv * root
+    k = 0.0 if inside else nv / root
+    q = root / nv
+    dp0, dp1, dv0, dv1 = v0 + k * p0, v1 + k * p1, p0 + q * v0, p1 + q * v1
+    lf = -(dp0 * pf0 + dp1 * pf1) - (dv0 * vf0 + dv1 * vf1) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
+    return h, lf, dp0, dp1, dv0, dv1, inside
+
+
+def closing_speed_terms(px, py, vx, vy, cx, cy, dx, dy):
+    """``CollisionCone.closing_speed`` of one obstacle: (h_in, dh/dp (2), dh/dv (2))."""
+    p0, p1, v0, v1 = cx - px, cy - py, dx - vx, dy - vy
+    norm = math.sqrt(p0 * p0 + p1 * p1)
+    norm = 1e-9 if 1e-9 > norm else norm  # max(norm, 1e-9) as Python's
+    pv = p0 * v0 + p1 * v1
+    k = pv / norm**3
+    return pv / norm, v0 / norm - k * p0, v1 / norm - k * p1, p0 / norm, p1 / norm

@@ -81,11 +81,7 @@ class Bicycle(ControlModel):
 
     def kinematics(self, x):
         xs = tuple(x.tolist()) if isinstance(x, np.ndarray) else tuple(x)
-        px, py, th, v = xs
-        c, s = math.cos(th), math.sin(th)
-        vel, J = (v * c, v * s), ((0.0, 0.0, -v * s, c), (0.0, 0.0, v * c, s))
-        return Kinematics(xs, (px, py), _JP, vel, J, vel, J, (v * c, v * s, 0.0, 0.0),
-                          ((0.0, 0.0, 0.0, 1.0), (-v * s, v * c, v / self.l_r, 0.0)), (px, py, th))
+        return Kinematics(xs, *kinematics_floats(xs, self.l_r))
 
     def velocity_p(self, x, v_des, k1, k2):
         """``(a, beta) = (k1 (v_des - v), 0)``."""
@@ -140,3 +136,12 @@ def brake_floats(x, dt, lo, hi):
     t0 = lo[0] if lo[0] > t0 else t0
     t1 = lo[1] if lo[1] > t1 else t1
     return (hi[0] if hi[0] < t0 else t0), (hi[1] if hi[1] < t1 else t1)
+
+
+def kinematics_floats(x, l_r):
+    """``Kinematics`` of x (4,) without its x: (p, Jp, v, Jv, vt, Jvt, f, g, pose), l_r in m."""
+    px, py, th, v = x[0], x[1], x[2], x[3]
+    c, s = math.cos(th), math.sin(th)
+    vel, J = (v * c, v * s), ((0.0, 0.0, -v * s, c), (0.0, 0.0, v * c, s))
+    return ((px, py), _JP, vel, J, vel, J, (v * c, v * s, 0.0, 0.0), ((0.0, 0.0, 0.0, 1.0), (-v * s, v * c, v / l_r, 0.0)),
+            (px, py, th))

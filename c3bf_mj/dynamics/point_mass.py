@@ -54,9 +54,7 @@ class PointMass(ControlModel):
 
     def kinematics(self, x):
         xs = tuple(x.tolist()) if isinstance(x, np.ndarray) else tuple(x)
-        px, py, vx, vy = xs
-        return Kinematics(xs, (px, py), _JP, (vx, vy), _JV, (vx, vy), _JV, (vx, vy, 0.0, 0.0), _JV,
-                          (px, py, self.heading))
+        return Kinematics(xs, *kinematics_floats(xs, self.heading))
 
     @property
     def braking_deceleration(self):
@@ -145,3 +143,9 @@ def swerve_floats(side, lo, hi, e, top):
     t0 = lo[0] if lo[0] > t0 else t0
     t1 = lo[1] if lo[1] > t1 else t1
     return (hi[0] if hi[0] < t0 else t0), (hi[1] if hi[1] < t1 else t1)
+
+
+def kinematics_floats(x, heading):
+    """``Kinematics`` of x (4,) without its x: (p, Jp, v, Jv, vt, Jvt, f, g, pose), heading in rad."""
+    px, py, vx, vy = x[0], x[1], x[2], x[3]
+    return (px, py), _JP, (vx, vy), _JV, (vx, vy), _JV, (vx, vy, 0.0, 0.0), _JV, (px, py, heading)

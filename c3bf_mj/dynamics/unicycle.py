@@ -59,21 +59,7 @@ class Unicycle(ControlModel):
 
     def kinematics(self, x):
         xs = tuple(x.tolist()) if isinstance(x, np.ndarray) else tuple(x)
-        px, py, th, v, w = xs
-        c, s, l = math.cos(th), math.sin(th), self.l
-        vc, vs = v * c, v * s
-        return Kinematics(
-            xs,
-            (px + l * c, py + l * s),
-            ((1.0, 0.0, -l * s, 0.0, 0.0), (0.0, 1.0, l * c, 0.0, 0.0)),
-            (vc - l * w * s, vs + l * w * c),
-            ((0.0, 0.0, -v * s - l * w * c, c, -l * s), (0.0, 0.0, vc - l * w * s, s, l * c)),
-            (vc, vs),
-            ((0.0, 0.0, -v * s, c, 0.0), (0.0, 0.0, vc, s, 0.0)),
-            (vc, vs, w, 0.0, 0.0),
-            _G,
-            (px, py, th),
-        )
+        return Kinematics(xs, *kinematics_floats(xs, self.l))
 
     def reference_points(self, X):
         X = np.asarray(X, dtype=float).reshape(-1, 5)
@@ -178,3 +164,21 @@ def brake_floats(x, dt, lo, hi, coupled):
     sign0 = 1.0 if t0 > 0.0 else -1.0 if t0 < 0.0 else 0.0  # np.sign
     sign1 = 1.0 if t1 > 0.0 else -1.0 if t1 < 0.0 else 0.0
     return sign0 * s0 * hi0, sign1 * s1 * hi1
+
+
+def kinematics_floats(x, l):
+    """``Kinematics`` of x (5,) without its x: (p, Jp, v, Jv, vt, Jvt, f, g, pose), l the apex offset (m)."""
+    px, py, th, v, w = x[0], x[1], x[2], x[3], x[4]
+    c, s = math.cos(th), math.sin(th)
+    vc, vs = v * c, v * s
+    return (
+        (px + l * c, py + l * s),
+        ((1.0, 0.0, -l * s, 0.0, 0.0), (0.0, 1.0, l * c, 0.0, 0.0)),
+        (vc - l * w * s, vs + l * w * c),
+        ((0.0, 0.0, -v * s - l * w * c, c, -l * s), (0.0, 0.0, vc - l * w * s, s, l * c)),
+        (vc, vs),
+        ((0.0, 0.0, -v * s, c, 0.0), (0.0, 0.0, vc, s, 0.0)),
+        (vc, vs, w, 0.0, 0.0),
+        _G,
+        (px, py, th),
+    )

@@ -1,0 +1,35 @@
+"""Numba's on-disk cache for kernels that compile functions of other modules.
+
+Numba checks a cached function against its own file only. A kernel that compiles the plain-float
+functions of other modules (the models of ``dynamics/``, the barriers' per-obstacle terms) into
+itself would keep running their old code after they change. ``drop_stale_cache`` keeps a digest
+of those sources beside the cache (in the package's ``__pycache__``) and drops the kernel's cache
+files when it changes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+from pathlib import Path
+
+
+def drop_stale_cache(kernel: str, modules) -> None:
+    """Drop ``kernel``'s (a module name of this package, e.g. "row_kernel") cached compiled
+    functions when the sources of ``modules`` (the kernel's own module among them) changed."""
+    sources = "".join(inspect.getsource(m) for m in modules)
+    digest = hashlib.sha256(sources.encode()).hexdigest()
+    cache = Path(__file__).parent / "__pycache__"
+    stamp = cache / f"{kernel}.sources"
+    try:
+        if stamp.read_text() == digest:
+            return
+    except OSError:
+        pass
+    try:
+        for p in cache.glob(f"{kernel}.*.nb[ic]"):
+            p.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # a read-only install: its sources do not change either
+        pass

@@ -1,0 +1,250 @@
+"""The safety layer's float path compiled with Numba: the same rows, the same floats.
+
+On most ticks clip(u_ref) satisfies every row by more than 1e-9 and the QP does not bind. The
+layer then needs each obstacle's barrier value h, its Lg h, the inside flag and the row's
+offset, and the verdict that every row holds. ``screen`` computes these for the C3BF (with or
+without the braking backup) and the speed-limit and coupling rows, on the three built-in
+control models. It runs the plain-float functions the Python scalar path runs (each model's
+``kinematics_floats``, ``collision_cone.cone_terms`` and ``closing_speed_terms``,
+``braking.braking_terms``) and does the rest of ``SafetyLayer._scalar``'s arithmetic in the
+same order, so it gives the same numbers (``tests/test_fast_paths.py`` checks it against the
+Python path, float for float). Any other barrier or model keeps the Python path.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+from numba import njit
+
+from c3bf_mj.barriers import braking, collision_cone
+from c3bf_mj.barriers.braking import BrakingBackup, braking_terms
+from c3bf_mj.barriers.collision_cone import CollisionCone, closing_speed_terms, cone_terms
+from c3bf_mj.dynamics import bicycle, point_mass, unicycle
+from c3bf_mj.kernel_cache import drop_stale_cache
+from c3bf_mj.manoeuvre_kernel import _BICYCLE, _KINDS, _POINT_MASS, _UNICYCLE
+
+HOLDS, VIOLATED, UNDECIDED, UNFILTERED = 1, 0, -1, 2  # screen's verdicts
+
+drop_stale_cache("row_kernel", (braking, collision_cone, bicycle, point_mass, unicycle, sys.modules[__name__]))
+_compile = njit(cache=True)
+_cone, _closing, _braking = _compile(cone_terms), _compile(closing_speed_terms), _compile(braking_terms)
+_unicycle_kin = _compile(unicycle.kinematics_floats)
+_bicycle_kin = _compile(bicycle.kinematics_floats)
+_pm_kin = _compile(point_mass.kinematics_floats)
+
+
+def layer_args(layer) -> tuple | None:
+    """(screen, its run-constant arguments) for a ``SafetyLayer``, or None when its model, obstacle
+    barrier or backup is not one the kernel computes (then the Python path runs). ``screen(x, r0,
+    r1, c, cd, cdd, rad, sensed, *args)`` is the float path of one tick: x (n,) the estimate,
+    u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,), sensed (k,) bool.
+    It returns (verdict, h (k,), Lg h (k, 2), inside (k,) bool (and sensed), row offset (k,),
+    NaN where not sensed)."""
+    model, cone, backup = layer.model, layer.barrier, layer.backup
+    kind = _KINDS.get(type(model))
+    if kind is None or model.m != 2 or type(cone) is not CollisionCone or (
+            backup is not None and type(backup) is not BrakingBackup):
+        return None
+    mparam = model.l if kind == _UNICYCLE else model.l_r if kind == _BICYCLE else model.heading
+    cone_p = np.array([cone.robot_radius, cone.margin, cone.inside_eps**2, cone.velocity_eps**2, cone.gamma,
+                       cone.inside_gamma])
+    backup_p, ti, wi = np.zeros(11), -1, -1
+    if backup is not None:
+        ti = -1 if model.theta_index is None else int(model.theta_index)
+        wi = -1 if model.yaw_rate_index is None else int(model.yaw_rate_index)
+        yb = model.yaw_braking if wi >= 0 else 0.0
+        backup_p = np.array([*backup.lo.tolist(), *backup.hi.tolist(), backup.rho_r, backup.margin, backup.eps**2,
+                             backup.decel, backup.reaction, backup.gamma, yb])
+    speed = layer.speed_rows
+    fixed = layer.fixed_tuples
+    fixed_lg = np.array([r[2] for r in fixed], dtype=float).reshape(len(fixed), 2)
+    fixed_b = np.array([r[1] + r[3] * r[0] for r in fixed], dtype=float)  # = lf + gamma h, as ``_scalar``
+    (lo0, hi0), (lo1, hi1) = layer.qp._box
+    args = (float(mparam), np.array([lo0, hi0, lo1, hi1]), cone_p, cone.inside == "brake", backup is not None,
+            backup_p, ti, wi, np.array(speed._index, dtype=np.int64), np.array(speed._lo), np.array(speed._hi),
+            speed.gamma, fixed_lg, fixed_b, layer.filtered)
+    return _ENTRIES[kind], args
+
+
+# one entry per model, so that a run compiles (or loads) only its own model's kernel
+@njit(cache=True)
+def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, l, *args):
+    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, *args)
+
+
+@njit(cache=True)
+def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, l_r, *args):
+    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, *args)
+
+
+@njit(cache=True)
+def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, heading, *args):
+    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, *args)
+
+
+_ENTRIES = {_UNICYCLE: _screen_unicycle, _BICYCLE: _screen_bicycle, _POINT_MASS: _screen_point_mass}
+
+
+@njit(cache=True)
+def _dot(a, b):
+    """sum(map(mul, a, b)) of two float tuples: sequential from 0."""
+    acc = 0.0
+    for j in range(len(a)):
+        acc += a[j] * b[j]
+    return acc
+
+
+@njit(cache=True)
+def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, backup_on, backup_p, ti, wi,
+            speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg, fixed_b, filtered):
+    p, Jp, v, Jv, vt, Jvt, f, g, pose = kin
+    px, py = p
+    vx, vy = v
+    Jp0, Jp1 = Jp
+    Jv0, Jv1 = Jv
+    g0, g1 = g
+    k = c.shape[0]
+    h = np.empty(k)
+    lg = np.empty((k, 2))
+    inside = np.zeros(k, dtype=np.bool_)
+    offset = np.full(k, np.nan)
+    # the cone (CollisionCone.scalar_terms) for every obstacle
+    rr, mg, ie2, ve2, gamma, inside_gamma = cone_p[0], cone_p[1], cone_p[2], cone_p[3], cone_p[4], cone_p[5]
+    pf0, pf1, vf0, vf1 = _dot(Jp0, f), _dot(Jp1, f), _dot(Jv0, f), _dot(Jv1, f)
+    a0, b0, c0, d0 = _dot(Jp0, g0), _dot(Jp1, g0), _dot(Jv0, g0), _dot(Jv1, g0)
+    a1, b1, c1, d1 = _dot(Jp0, g1), _dot(Jp1, g1), _dot(Jv0, g1), _dot(Jv1, g1)
+    cone_in = np.zeros(k, dtype=np.bool_)
+    lf = np.empty(k)
+    for i in range(k):
+        hi, lfi, dp0, dp1, dv0, dv1, ins = _cone(px, py, vx, vy, pf0, pf1, vf0, vf1, c[i, 0], c[i, 1], cd[i, 0],
+                                                 cd[i, 1], cdd[i, 0], cdd[i, 1], rad[i] + rr + mg, ie2, ve2)
+        h[i], lf[i], cone_in[i] = hi, lfi, ins
+        lg[i, 0] = -(dp0 * a0 + dp1 * b0) - (dv0 * c0 + dv1 * d0)
+        lg[i, 1] = -(dp0 * a1 + dp1 * b1) - (dv0 * c1 + dv1 * d1)
+        inside[i] = ins and sensed[i]
+    if not filtered:
+        return UNFILTERED, h, lg, inside, offset
+    # clip(u_ref) and the residuals of SafetyFilter.holds_at_clip, in the rows' order: speed limits
+    # (upper, then lower), the fixed rows, the sensed obstacles' cones, then their backups
+    lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
+    u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)
+    u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
+    total, worst, rows = 0.0, np.inf, 0
+    for j in range(speed_index.size):  # SpeedLimits.scalar_rows: hi - x_i >= 0
+        i = speed_index[j]
+        res = -g0[i] * u0 + -g1[i] * u1 + ((-f[i] + 0.0) + speed_gamma * (speed_hi[j] - x[i]))
+        total += res
+        worst = res if res < worst else worst
+    for j in range(speed_index.size):  # x_i - lo >= 0
+        i = speed_index[j]
+        res = (g0[i] + 0.0) * u0 + (g1[i] + 0.0) * u1 + ((f[i] + 0.0) + speed_gamma * (x[i] - speed_lo[j]))
+        total += res
+        worst = res if res < worst else worst
+    rows += 2 * speed_index.size
+    for j in range(fixed_b.size):
+        res = fixed_lg[j, 0] * u0 + fixed_lg[j, 1] * u1 + fixed_b[j]
+        total += res
+        worst = res if res < worst else worst
+    rows += fixed_b.size
+    for i in range(k):
+        if not sensed[i]:
+            continue
+        if brake_inside and cone_in[i]:  # the closing-speed row replaces the held cone row
+            hin, dp0, dp1, dv0, dv1 = _closing(px, py, vx, vy, c[i, 0], c[i, 1], cd[i, 0], cd[i, 1])
+            dh = np.empty(len(f))
+            for j in range(len(f)):
+                dh[j] = -(dp0 * Jp0[j] + dp1 * Jp1[j]) - (dv0 * Jv0[j] + dv1 * Jv1[j])
+            lfi = _dot_array(dh, f) + (dp0 * cd[i, 0] + dp1 * cd[i, 1] + (dv0 * cdd[i, 0] + dv1 * cdd[i, 1]))
+            b = lfi + inside_gamma * hin
+            res = _dot_array(dh, g0) * u0 + _dot_array(dh, g1) * u1 + b
+        else:
+            b = lf[i] + gamma * h[i]
+            res = lg[i, 0] * u0 + lg[i, 1] * u1 + b
+        offset[i] = b
+        total += res
+        worst = res if res < worst else worst
+        rows += 1
+    if backup_on:  # BrakingBackup.scalar_terms for the sensed obstacles
+        blo0, blo1, bhi0, bhi1, rho_r, bmargin, eps2, decel, tau, bgamma, yb = (
+            backup_p[0], backup_p[1], backup_p[2], backup_p[3], backup_p[4], backup_p[5], backup_p[6], backup_p[7],
+            backup_p[8], backup_p[9], backup_p[10])
+        th = pose[2]
+        cth, sth = math.cos(th), math.sin(th)
+        vt0, vt1 = vt
+        Jt0, Jt1 = Jvt
+        w = math.sqrt(vt0 * vt0 + vt1 * vt1 + eps2)
+        stop = w / (2.0 * decel) + tau
+        n = len(f)
+        dw = np.empty(n)
+        for j in range(n):
+            dw[j] = (vt0 * Jt0[j] + vt1 * Jt1[j]) / w
+        om = w_om = stop_r = 0.0
+        if wi >= 0:
+            om = x[wi]
+            w_om = math.sqrt(om * om + eps2)
+            stop_r = w_om / (2.0 * yb) + tau
+        proj = np.empty((3, 7))  # (Jvt0 col, Jvt1 col, dw col, col[0], col[1], col[ti], col[wi]) for f, g0, g1
+        for q in range(3):
+            col = f if q == 0 else (g0 if q == 1 else g1)
+            proj[q, 0], proj[q, 1], proj[q, 2] = _dot(Jt0, col), _dot(Jt1, col), _dot_array(dw, col)
+            proj[q, 3], proj[q, 4] = col[0], col[1]
+            proj[q, 5] = 0.0 if ti < 0 else col[ti]
+            proj[q, 6] = 0.0 if wi < 0 else col[wi]
+        for i in range(k):
+            if not sensed[i]:
+                continue
+            hb, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, _ = _braking(
+                cth, sth, pose[0], pose[1], c[i, 0], c[i, 1], rad[i], blo0, blo1, bhi0, bhi1, rho_r, bmargin, vt0,
+                vt1, eps2, stop, decel, ti >= 0, wi >= 0, om, w_om, yb, stop_r)
+            lfg0 = s0 * proj[0, 3] + s1 * proj[0, 4] + s_th * proj[0, 5] + s_om * proj[0, 6] - (
+                ks * (n0 * proj[0, 0] + n1 * proj[0, 1]) + kw * proj[0, 2])
+            lfg1 = s0 * proj[1, 3] + s1 * proj[1, 4] + s_th * proj[1, 5] + s_om * proj[1, 6] - (
+                ks * (n0 * proj[1, 0] + n1 * proj[1, 1]) + kw * proj[1, 2])
+            lfg2 = s0 * proj[2, 3] + s1 * proj[2, 4] + s_th * proj[2, 5] + s_om * proj[2, 6] - (
+                ks * (n0 * proj[2, 0] + n1 * proj[2, 1]) + kw * proj[2, 2])
+            b = lfg0 + (hc0 * cd[i, 0] + hc1 * cd[i, 1]) + bgamma * hb
+            res = lfg1 * u0 + lfg2 * u1 + b
+            total += res
+            worst = res if res < worst else worst
+            rows += 1
+    if rows == 0:
+        worst = 1.0
+    if not math.isfinite(r0 + r1 + total) or (-1e-9 <= worst and worst <= 1e-9):
+        return UNDECIDED, h, lg, inside, offset
+    return (HOLDS if worst > 0.0 else VIOLATED), h, lg, inside, offset
+
+
+@njit(cache=True)
+def _dot_array(a, b):
+    """sum(map(mul, a, b)) with a an array: sequential from 0."""
+    acc = 0.0
+    for j in range(a.size):
+        acc += a[j] * b[j]
+    return acc
+
+
+def warm() -> None:
+    """Compile (or load from the cache) the kernel of each built-in robot for the obstacle arrays it
+    is given: read-only (static scenes' fields) and writable (moving or tracked): one tick each."""
+    from c3bf_mj.robots import ROBOT_KINDS
+    from c3bf_mj.safety_layer import SafetyLayer
+    from c3bf_mj.scenario import parse_scenario
+
+    for robot in sorted(ROBOT_KINDS):
+        scn = parse_scenario({
+            "name": "warm", "robot": robot, "duration": 1.0, "reference": {"type": "velocity_p", "v_des": 1.0},
+            "obstacles": [{"name": "o", "shape": {"type": "circle", "radius": 0.1},
+                           "motion": {"type": "static", "position": [2.0, 0.0]}}]}, "warm")
+        spec = scn.robot_spec()
+        model = spec.control_model()
+        layer = SafetyLayer(scn, spec, model, scn.obstacle_field())
+        if layer._screen is None:
+            continue
+        screen, args = layer._screen
+        for writable in (False, True):
+            c = np.zeros((1, 2))
+            c.setflags(write=writable)
+            screen(np.zeros(model.n), 0.0, 0.0, c, c, c, np.ones(1), np.ones(1, dtype=bool), *args)
