@@ -107,105 +107,106 @@ def point_distances(A: np.ndarray, ra: float, points: np.ndarray, radii: np.ndar
     return out - ra - radii
 
 
-# -- closed forms in plain floats (the kinematic plant's clearance every tick) -----------------
-def box_point_distance(lo: tuple, hi: tuple, pose: tuple, c: tuple) -> float:
-    """Signed distance (m) from the box [lo, hi] (body frame, posed at (x, y, yaw)) to the point
-    c (2,): its distance outside, minus the depth to the nearest face inside."""
-    x, y, yaw = pose
-    cs, sn = math.cos(yaw), math.sin(yaw)
-    r0, r1 = c[0] - x, c[1] - y
+# -- closed forms in plain floats (the kinematic plant's clearance every tick): only ``math`` and
+# indexing, no closures, so ``clearance_kernel`` compiles these same functions. A posed box is
+# (lo0, lo1, hi0, hi1, x, y, cos yaw, sin yaw) in its body frame; min and max are spelt out as
+# Python's (the first of equals), so compiled and interpreted give the same floats.
+def box_point_distance(box, cx, cy):
+    """Signed distance (m) from the posed ``box`` to the point (cx, cy): its distance outside,
+    minus the depth to the nearest face inside."""
+    lo0, lo1, hi0, hi1, x, y, cs, sn = box
+    r0, r1 = cx - x, cy - y
     b0, b1 = r0 * cs + r1 * sn, -r0 * sn + r1 * cs
-    e0, e1 = b0 - min(max(b0, lo[0]), hi[0]), b1 - min(max(b1, lo[1]), hi[1])
-    if e0 or e1:
+    q0 = lo0 if lo0 > b0 else b0
+    q1 = lo1 if lo1 > b1 else b1
+    e0, e1 = b0 - (hi0 if hi0 < q0 else q0), b1 - (hi1 if hi1 < q1 else q1)
+    if e0 != 0.0 or e1 != 0.0:
         return math.sqrt(e0 * e0 + e1 * e1)
-    return -min(b0 - lo[0], hi[0] - b0, b1 - lo[1], hi[1] - b1)
+    depth = b0 - lo0
+    for d in (hi0 - b0, b1 - lo1, hi1 - b1):
+        depth = d if d < depth else depth
+    return -depth
 
 
-def gjk_distance(support_a, support_b, start: tuple, tol: float = 1e-13) -> float | None:
-    """Distance (m) between two convex shapes given by their support functions (direction
-    (2,) -> farthest point (2,)), by GJK on their Minkowski difference; None when they overlap
-    (or touch). ``start`` (2,) is any point of A - B. Converged when no support point gets
-    closer than |v|^2 (1 - tol): the distance is exact to about tol |v|."""
-    def support(dx, dy):
-        a, b = support_a(dx, dy), support_b(-dx, -dy)
-        return a[0] - b[0], a[1] - b[1]
+def box_support(box, dx, dy):
+    """The posed ``box``'s farthest point (world) in the world direction (dx, dy)."""
+    lo0, lo1, hi0, hi1, x, y, cs, sn = box
+    px = hi0 if dx * cs + dy * sn > 0.0 else lo0
+    py = hi1 if -dx * sn + dy * cs > 0.0 else lo1
+    return px * cs - py * sn + x, px * sn + py * cs + y
 
-    simplex = [start]
-    vx, vy = start
+
+def ellipse_polygon_support(vertices, c1, c2, X, Y, cs, sn, dx, dy):
+    """The farthest point in direction (dx, dy) of the polygon ``vertices`` (n, 2) =
+    ``ellipse_polygon(c1, c2, n)`` posed at (X, Y) with (cos, sin) of its yaw = (cs, sn), in O(1):
+    vertex j is (A cos phi_j, B sin phi_j), phi_j = (j + 1/2) 2 pi / n, so the farthest one is the
+    phi_j nearest atan2(B d_y', A d_x') (d' = d in the shape frame); its neighbours are checked too."""
+    n = len(vertices)
+    ex, ey = dx * cs + dy * sn, -dx * sn + dy * cs
+    j0 = int(round(math.atan2(c2 * ey, c1 * ex) * (n / (2.0 * math.pi)) - 0.5))
+    best, bx, by = -math.inf, 0.0, 0.0
+    for j in (j0 - 1, j0, j0 + 1):
+        vx, vy = vertices[j % n][0], vertices[j % n][1]
+        val = vx * ex + vy * ey
+        if val > best:
+            best, bx, by = val, vx, vy
+    return bx * cs - by * sn + X, bx * sn + by * cs + Y
+
+
+def gjk_box_ellipse(box, vertices, c1, c2, X, Y, cs, sn, tol=1e-13):
+    """Distance (m) between the posed ``box`` and the ellipse's polygon (``ellipse_polygon_support``'s
+    arguments), by GJK on their Minkowski difference; NaN when they overlap (or touch). Converged
+    when no support point gets closer than |v|^2 (1 - tol): the distance is exact to about tol |v|."""
+    ax, ay = box_support(box, 1.0, 0.0)
+    vx, vy = ax - X, ay - Y  # a point of A - B: the box's support point minus the ellipse's centre
+    n, s0x, s0y, s1x, s1y = 1, vx, vy, 0.0, 0.0  # the simplex: its first n points s0, s1
     for _ in range(100):
         vv = vx * vx + vy * vy
         if vv <= 1e-24:
-            return None
-        wx, wy = support(-vx, -vy)
+            return math.nan
+        sa = box_support(box, -vx, -vy)
+        sb = ellipse_polygon_support(vertices, c1, c2, X, Y, cs, sn, vx, vy)
+        wx, wy = sa[0] - sb[0], sa[1] - sb[1]
         if vv - (vx * wx + vy * wy) <= tol * vv:
             return math.sqrt(vv)
-        simplex.append((wx, wy))
-        if len(simplex) == 3:  # keep the edge of the triangle nearest the origin, or overlap
-            (ax, ay), (bx, by), (cx, cy) = simplex
-            best = None
-            for p, q in (((cx, cy), (ax, ay)), ((cx, cy), (bx, by))):
-                cand = _segment_closest(p, q)
-                if best is None or cand[0] < best[0]:
-                    best = cand
-            if _contains_origin(simplex):
-                return None
-            _, (vx, vy), simplex = best
+        if n == 2:  # the triangle (s0, s1, w): keep its edge nearest the origin (w-s0, then w-s1), or overlap
+            if _contains_origin(s0x, s0y, s1x, s1y, wx, wy):
+                return math.nan
+            d, vx, vy, code = _segment_closest(wx, wy, s0x, s0y)
+            d_b, vbx, vby, code_b = _segment_closest(wx, wy, s1x, s1y)
+            qx, qy = s0x, s0y
+            if d_b < d:
+                vx, vy, code, qx, qy = vbx, vby, code_b, s1x, s1y
+            px, py = wx, wy
         else:
-            _, (vx, vy), simplex = _segment_closest(simplex[0], simplex[1])
+            px, py, qx, qy = s0x, s0y, wx, wy
+            d, vx, vy, code = _segment_closest(px, py, qx, qy)
+        # the simplex v depends on: [p], [q] or [p, q]
+        n, s0x, s0y, s1x, s1y = (1, px, py, 0.0, 0.0) if code == 0 else (1, qx, qy, 0.0, 0.0) if code == 1 else (
+            2, px, py, qx, qy)
     return math.sqrt(vx * vx + vy * vy)
 
 
-def _segment_closest(p: tuple, q: tuple):
-    """(|v|^2, v, the vertices of [p, q] that v depends on): v the point of [p, q] nearest 0."""
-    dx, dy = q[0] - p[0], q[1] - p[1]
+def _segment_closest(px, py, qx, qy):
+    """(|v|^2, v (2), code): v the point of [p, q] nearest 0, code which vertices it depends on:
+    0 p, 1 q, 2 both."""
+    dx, dy = qx - px, qy - py
     dd = dx * dx + dy * dy
-    t = 0.0 if dd <= 0.0 else min(max(-(p[0] * dx + p[1] * dy) / dd, 0.0), 1.0)
+    t = 0.0
+    if not dd <= 0.0:
+        t = -(px * dx + py * dy) / dd
+        t = 0.0 if 0.0 > t else t
+        t = 1.0 if 1.0 < t else t
     if t <= 0.0:
-        return p[0] * p[0] + p[1] * p[1], p, [p]
+        return px * px + py * py, px, py, 0
     if t >= 1.0:
-        return q[0] * q[0] + q[1] * q[1], q, [q]
-    vx, vy = p[0] + t * dx, p[1] + t * dy
-    return vx * vx + vy * vy, (vx, vy), [p, q]
+        return qx * qx + qy * qy, qx, qy, 1
+    vx, vy = px + t * dx, py + t * dy
+    return vx * vx + vy * vy, vx, vy, 2
 
 
-def _contains_origin(tri) -> bool:
-    (ax, ay), (bx, by), (cx, cy) = tri
+def _contains_origin(ax, ay, bx, by, cx, cy) -> bool:
     d1 = (bx - ax) * (-ay) - (by - ay) * (-ax)
     d2 = (cx - bx) * (-by) - (cy - by) * (-bx)
     d3 = (ax - cx) * (-cy) - (ay - cy) * (-cx)
     return (d1 >= 0 and d2 >= 0 and d3 >= 0) or (d1 <= 0 and d2 <= 0 and d3 <= 0)
-
-
-def box_support(lo: tuple, hi: tuple, pose: tuple):
-    """Support function (world direction -> world point) of the box [lo, hi] posed at (x, y, yaw)."""
-    x, y, yaw = pose
-    cs, sn = math.cos(yaw), math.sin(yaw)
-
-    def support(dx, dy):
-        px = hi[0] if dx * cs + dy * sn > 0.0 else lo[0]
-        py = hi[1] if -dx * sn + dy * cs > 0.0 else lo[1]
-        return px * cs - py * sn + x, px * sn + py * cs + y
-    return support
-
-
-def ellipse_polygon_support(vertices: list, c1: float, c2: float, centre: tuple, yaw: float):
-    """Support function of the polygon ``vertices`` = ``ellipse_polygon(c1, c2, n).tolist()``
-    posed at centre (2,), yaw, in O(1): vertex j is (A cos phi_j, B sin phi_j), phi_j =
-    (j + 1/2) 2 pi / n, so the farthest one in direction d is the phi_j nearest
-    atan2(B d_y', A d_x') (d' = d in the shape frame); its neighbours are checked too."""
-    n = len(vertices)
-    cs, sn = math.cos(yaw), math.sin(yaw)
-    scale = n / (2.0 * math.pi)
-    X, Y = centre
-
-    def support(dx, dy):
-        ex, ey = dx * cs + dy * sn, -dx * sn + dy * cs
-        j0 = int(round(math.atan2(c2 * ey, c1 * ex) * scale - 0.5))
-        best, bx, by = -math.inf, 0.0, 0.0
-        for j in (j0 - 1, j0, j0 + 1):
-            vx, vy = vertices[j % n]
-            val = vx * ex + vy * ey
-            if val > best:
-                best, bx, by = val, vx, vy
-        return bx * cs - by * sn + X, bx * sn + by * cs + Y
-    return support

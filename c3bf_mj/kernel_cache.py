@@ -33,3 +33,15 @@ def drop_stale_cache(kernel: str, modules) -> None:
         stamp.write_text(digest)
     except OSError:  # a read-only install: its sources do not change either
         pass
+
+
+def compiled_with(fn, **helpers):
+    """``njit(cache=True)`` of the plain function ``fn`` whose module-level helpers (by name) are the
+    compiled ``helpers``: Numba resolves a callee through the function's globals, and a plain
+    function there cannot be typed; ``fn`` itself and its module stay free of Numba."""
+    import types
+
+    from numba import njit
+
+    scope = dict(fn.__globals__, **helpers)
+    return njit(cache=True)(types.FunctionType(fn.__code__, scope, fn.__name__, fn.__defaults__, fn.__closure__))

@@ -8,6 +8,7 @@ given; a static one without orientation lies along x.
 
 from __future__ import annotations
 
+import functools
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
@@ -16,8 +17,7 @@ import math
 import numpy as np
 
 from c3bf_mj.barriers import ObstacleStates
-from c3bf_mj.geometry import (box_point_distance, box_support, circle_polygon, ellipse_polygon,
-                              ellipse_polygon_support, gjk_distance, point_distances, signed_distance, transform)
+from c3bf_mj.geometry import circle_polygon, ellipse_polygon, point_distances, signed_distance, transform
 
 #: sides of the polygon circumscribing an ellipse (the plants' obstacle outline)
 POLYGON_SIDES = 64
@@ -235,40 +235,46 @@ class ObstacleField:
         in the body frame) posed at (x, y, yaw) to each obstacle's outline at t.
 
         A box or disc footprint takes closed forms in floats (box to point; GJK with O(1)
-        support functions to an ellipse's polygon); where those meet an overlap, or for any
-        other footprint, the polygon distance of ``geometry`` (the reference) decides."""
+        support functions to an ellipse's polygon; compiled in ``clearance_kernel``); where those
+        meet an overlap, or for any other footprint, the polygon distance of ``geometry`` (the
+        reference) decides."""
         box = _footprint_box(footprint)
         if box is None:
             return self.polygon_clearances(footprint, pose, t)
-        lo, hi = box
-        pose = tuple(map(float, pose))
+        global _box_clearances
+        if _box_clearances is None:  # Numba loads with the first run, not with the CLI
+            from c3bf_mj.clearance_kernel import box_clearances as _box_clearances
+        (lo0, lo1), (hi0, hi1) = box
+        x, y, yaw = pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         fr = float(footprint.radius)
-        centres, yaws = self.states(t).c.tolist(), None
-        out = []
-        for i, (o, c) in enumerate(zip(self.obstacles, centres)):
-            d = None
-            if isinstance(o.shape, Circle):
-                if lo != hi:
-                    d = box_point_distance(lo, hi, pose, c) - o.shape.radius - fr
-                else:
-                    sup = box_support(lo, hi, pose)(1.0, 0.0)
-                    gap = math.hypot(c[0] - sup[0], c[1] - sup[1])
+        st = self.states(t)
+        out, delta, missing = _box_clearances((lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
+        if missing:  # a circle from a disc footprint (CPython's hypot), or an overlap (the reference)
+            radius = self._closed_form[1]
+            for i in np.flatnonzero(np.isnan(out)).tolist():
+                d = None
+                if self._discs[i] and lo0 == hi0 and lo1 == hi1:
+                    gap = math.hypot(*delta[i].tolist())
                     if gap > 1e-6:  # (polygon_distance calls nearly coincident points 0)
-                        d = gap - o.shape.radius - fr
-            else:
-                if yaws is None:
-                    yaws = self.yaws(t).tolist()
-                a = box_support(lo, hi, pose)
-                b = ellipse_polygon_support(self._vertex_lists[i], o.shape.c1, o.shape.c2, c, yaws[i])
-                mid = a(1.0, 0.0)
-                gap = gjk_distance(a, b, (mid[0] - c[0], mid[1] - c[1]))
-                if gap is not None and gap > 1e-9:
-                    d = gap - fr
-            if d is None:  # overlap (or touching): the reference
-                poly, r = self._outlines[i]
-                d = signed_distance(transform(footprint.vertices, *pose), fr, transform(poly, *c, yaws[i] if yaws else self.yaws(t)[i]), r)
-            out.append(d)
-        return np.array(out)
+                        d = gap - radius[i] - fr
+                if d is None:
+                    poly, r = self._outlines[i]
+                    d = signed_distance(transform(footprint.vertices, *pose), fr,
+                                        transform(poly, *st.c[i].tolist(), float(st.yaw[i])), r)
+                out[i] = d
+        return out
+
+    @functools.cached_property
+    def _closed_form(self) -> tuple:
+        """``clearance_kernel.box_clearances``' shape arrays: circle (k,) bool, radius, c1, c2 (k,) m,
+        the ellipses' polygons (k, P, 2) m and their vertex counts (k,)."""
+        k = len(self.obstacles)
+        size = max((len(v) for v in self._vertex_lists), default=1)
+        vertices, counts = np.zeros((k, size, 2)), np.zeros(k, dtype=np.int64)
+        for i, (poly, _) in enumerate(self._outlines):
+            vertices[i, :len(poly)], counts[i] = poly, len(poly)
+        shape = lambda name: np.array([getattr(o.shape, name, 0.0) for o in self.obstacles], dtype=float)  # noqa: E731
+        return self._discs.copy(), shape("radius"), shape("c1"), shape("c2"), vertices, counts
 
     def polygon_clearances(self, footprint, pose: tuple[float, float, float], t: float) -> np.ndarray:
         """``clearances`` by the polygon distance of ``geometry`` for every obstacle (the reference)."""
@@ -306,3 +312,4 @@ def _footprint_box(footprint) -> tuple[tuple, tuple] | None:
 
 
 _BOXES: dict = {}
+_box_clearances = None  # clearance_kernel.box_clearances, once loaded

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -199,6 +200,31 @@ def test_closed_form_clearance_equals_polygon_distance(robot):
         np.testing.assert_allclose(field.clearances(fp, pose, 0.0), ref, rtol=0, atol=1e-12)
         overlaps += int((ref < 0).any())
     assert overlaps > 10
+
+
+def test_the_compiled_closed_forms_give_the_floats_of_their_python_source():
+    """``clearance_kernel`` compiles ``geometry``'s closed forms: box to point and GJK from a box
+    (or a disc) to an ellipse's polygon, equal float for float to the same functions interpreted."""
+    from c3bf_mj import clearance_kernel as ck
+    from c3bf_mj import geometry
+
+    rng = np.random.default_rng(12)
+    overlaps = 0
+    for _ in range(2000):
+        lo = rng.uniform(-1.0, 0.0, 2) if rng.random() < 0.8 else np.zeros(2)  # some discs (lo = hi)
+        hi = lo + (rng.uniform(0.1, 1.0, 2) if lo.any() else 0.0)
+        yaw = float(rng.uniform(-4.0, 4.0))
+        box = (*lo.tolist(), *hi.tolist(), *rng.uniform(-2.0, 2.0, 2).tolist(), math.cos(yaw), math.sin(yaw))
+        c1, c2 = rng.uniform(0.1, 1.0, 2).tolist()
+        verts = geometry.ellipse_polygon(c1, c2, int(rng.choice([8, 64])))
+        X, Y = rng.uniform(-2.0, 2.0, 2).tolist()
+        yaw = float(rng.uniform(-4.0, 4.0))
+        cs, sn = math.cos(yaw), math.sin(yaw)
+        assert ck._box_point_distance(box, X, Y) == geometry.box_point_distance(box, X, Y)
+        fast, ref = ck._gjk(box, verts, c1, c2, X, Y, cs, sn), geometry.gjk_box_ellipse(box, verts, c1, c2, X, Y, cs, sn)
+        assert fast == ref or (np.isnan(fast) and np.isnan(ref)), (fast, ref)
+        overlaps += int(np.isnan(ref))
+    assert 50 < overlaps < 1950  # both separated and overlapping pairs
 
 
 def test_mujoco_pruned_clearance_is_the_minimum_over_every_pair():
