@@ -44,12 +44,15 @@ class Ellipse:
         return max(self.c1, self.c2)
 
 
+@functools.lru_cache(maxsize=4096)
 def outline(shape: Circle | Ellipse) -> tuple[np.ndarray, float]:
     """The rounded polygon the plants collide with, in the shape's frame: a circle is
-    its centre (1, 2) and radius, an ellipse its circumscribing 64-gon and radius 0."""
-    if isinstance(shape, Circle):
-        return np.zeros((1, 2)), shape.radius
-    return ellipse_polygon(shape.c1, shape.c2, POLYGON_SIDES), 0.0
+    its centre (1, 2) and radius, an ellipse its circumscribing 64-gon and radius 0.
+    Read-only and made once per shape (the guard builds a field of the sensed obstacles a tick)."""
+    poly, r = (np.zeros((1, 2)), shape.radius) if isinstance(shape, Circle) else (
+        ellipse_polygon(shape.c1, shape.c2, POLYGON_SIDES), 0.0)
+    poly.setflags(write=False)
+    return poly, r
 
 
 def outline_polygon(shape: Circle | Ellipse, circle_n: int = 48) -> np.ndarray:
@@ -189,7 +192,6 @@ class ObstacleField:
         self.moving = np.array([not o.is_static for o in self.obstacles], dtype=bool)
         self._outlines = [outline(o.shape) for o in self.obstacles]
         self._discs = np.array([isinstance(o.shape, Circle) for o in self.obstacles], dtype=bool)
-        self._vertex_lists = [poly.tolist() for poly, _ in self._outlines]
         self._cache: tuple[float, ObstacleStates] | None = None
         #: every obstacle static: ``states`` is the same at every t (computed once, read-only)
         self._still = not self.moving.any()
@@ -269,7 +271,7 @@ class ObstacleField:
         """``clearance_kernel.box_clearances``' shape arrays: circle (k,) bool, radius, c1, c2 (k,) m,
         the ellipses' polygons (k, P, 2) m and their vertex counts (k,)."""
         k = len(self.obstacles)
-        size = max((len(v) for v in self._vertex_lists), default=1)
+        size = max((len(poly) for poly, _ in self._outlines), default=1)
         vertices, counts = np.zeros((k, size, 2)), np.zeros(k, dtype=np.int64)
         for i, (poly, _) in enumerate(self._outlines):
             vertices[i, :len(poly)], counts[i] = poly, len(poly)
