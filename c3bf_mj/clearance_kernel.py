@@ -58,10 +58,10 @@ def box_clearances(box, fr, centres, yaws, circle, radius, c1, c2, vertices, cou
 
 
 def warm() -> None:
-    """Compile (or load from the cache) the kernel for read-only (a still field's) and writable states."""
-    for writable in (False, True):
-        c, yaw = np.zeros((1, 2)), np.zeros(1)
-        for a in (c, yaw):
-            a.setflags(write=writable)
-        box_clearances((0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0), 0.0, c, yaw, np.ones(1, dtype=bool), np.ones(1),
-                       np.zeros(1), np.zeros(1), np.zeros((1, 1, 2)), np.ones(1, dtype=np.int64))
+    """Compile (or load from the cache) the kernel for read-only states, as ``ObstacleField.states``
+    gives them."""
+    c, yaw = np.zeros((1, 2)), np.zeros(1)
+    for a in (c, yaw):
+        a.setflags(write=False)
+    box_clearances((0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0), 0.0, c, yaw, np.ones(1, dtype=bool), np.ones(1), np.zeros(1),
+                   np.zeros(1), np.zeros((1, 1, 2)), np.ones(1, dtype=np.int64))

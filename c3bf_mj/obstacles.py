@@ -217,9 +217,8 @@ class ObstacleField:
         for i in self._other:
             c[i], cd[i], cdd[i] = self.obstacles[i].motion.state(t)
         out = ObstacleStates(c, cd, cdd, self.radius, self.axes, self.yaws(t))
-        if self._still:  # the same states at every t: one read-only set
-            for a in (c, cd, cdd, out.yaw):
-                a.setflags(write=False)
+        for a in (c, cd, cdd, out.yaw):  # read-only: cached, and handed to every caller at t
+            a.setflags(write=False)
         self._cache = (t, out)
         return out
 

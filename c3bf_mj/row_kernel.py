@@ -227,8 +227,8 @@ def _dot_array(a, b):
 
 
 def warm() -> None:
-    """Compile (or load from the cache) the kernel of each built-in robot for the obstacle arrays it
-    is given: read-only (static scenes' fields) and writable (moving or tracked): one tick each."""
+    """Compile (or load from the cache) the kernel of each built-in robot: one tick each, with the
+    obstacle arrays read-only, as ``ObstacleField.states`` and the tracker give them."""
     from c3bf_mj.robots import ROBOT_KINDS
     from c3bf_mj.safety_layer import SafetyLayer
     from c3bf_mj.scenario import parse_scenario
@@ -241,10 +241,7 @@ def warm() -> None:
         spec = scn.robot_spec()
         model = spec.control_model()
         layer = SafetyLayer(scn, spec, model, scn.obstacle_field())
-        if layer._screen is None:
-            continue
-        screen, args = layer._screen
-        for writable in (False, True):
-            c = np.zeros((1, 2))
-            c.setflags(write=writable)
-            screen(np.zeros(model.n), 0.0, 0.0, c, c, c, np.ones(1), np.ones(1, dtype=bool), *args)
+        if layer._screen is not None:
+            obs = scn.obstacle_field().states(0.0)
+            screen, args = layer._screen
+            screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool), *args)

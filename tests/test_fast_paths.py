@@ -145,6 +145,8 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot):
         model = layer.model
         for _ in range(60):
             o, x = _obstacles(rng, k), random_state(model, rng)
+            for a in (o.c, o.cd, o.cdd):  # read-only, as the field and the tracker give them
+                a.setflags(write=False)
             obs = ObstacleStates(o.c, o.cd, o.cdd, o.radius, np.c_[o.radius, o.radius], np.zeros(k))  # the evasion's shapes
             sensed = rng.random(k) < 0.8
             u_ref = rng.uniform(1.5 * model.u_min, 1.5 * model.u_max)

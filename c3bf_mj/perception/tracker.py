@@ -110,4 +110,7 @@ class ObstaclePerceiver:
             c[i], cd[i] = s[:2], s[2:]
             self.known[i] = True
             self.sigma[i] = float(np.sqrt(np.linalg.eigvalsh(P[:2, :2]).max()))
-        return ObstacleStates(c, cd, np.zeros((k, 2)), truth.radius, truth.axes, truth.yaw)
+        cdd = np.zeros((k, 2))
+        for a in (c, cd, cdd):  # read-only, as the field's own states
+            a.setflags(write=False)
+        return ObstacleStates(c, cd, cdd, truth.radius, truth.axes, truth.yaw)
