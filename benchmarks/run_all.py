@@ -14,8 +14,10 @@ Writes ``results/benchmarks.md``. Figures (goals from the project's issues):
 - sweep on 2 workers against 1: >= 1.8x, and >= 0.9 of the machine's own two-process ceiling
   (the same work in one process alone against two at once, measured in the same run);
 - kinematic plant: >= 200 simulated s per wall s;
-- whole runs with the guard's rollouts compiled against Python (``guard_kernel.py``; no goal set:
-  the speed-up it brings, the summaries equal).
+- whole runs with the guard's rollouts and with the safety layer's float path compiled against
+  Python (``kernels.py``; no goal set: the speed-up each brings, the summaries equal).
+The table ends with the commit measured, the wall-clock span and the host's CPU steal over the run
+(``/proc/stat``), which moves these figures by tens of percent between hours.
 Needs the ``bench`` extra (cvxopt) for the first figure.
 """
 
@@ -37,7 +39,7 @@ sys.path.insert(0, str(HERE))
 
 import density_tick  # noqa: E402
 import filter_qp  # noqa: E402
-import guard_kernel  # noqa: E402
+import kernels  # noqa: E402
 import mujoco_loop  # noqa: E402
 import recording_overhead  # noqa: E402
 
@@ -124,12 +126,40 @@ def kinematic_rate(repeat: int) -> float:
     return scn.duration / float(np.median(walls))
 
 
+def _cpu_times() -> list[int] | None:
+    """The machine's CPU times (jiffies) from the first line of /proc/stat, None where there is none."""
+    try:
+        return [int(v) for v in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _provenance(start: time.struct_time, cpu0: list[int] | None) -> str:
+    """Where and when the figures were measured: commit, UTC span, the host's steal over the run."""
+    import subprocess
+
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+                                check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True,
+                               text=True, check=True).stdout.strip()
+        commit += " with uncommitted changes" if dirty else ""
+    except (OSError, subprocess.CalledProcessError):
+        commit = "an unknown commit (no git)"
+    span = f"{time.strftime('%Y-%m-%d %H:%M', start)}-{time.strftime('%H:%M', time.gmtime())} UTC"
+    cpu1, steal = _cpu_times(), "not known (no /proc/stat)"
+    if cpu0 and cpu1 and len(cpu0) > 7 and sum(cpu1[:8]) > sum(cpu0[:8]):  # (guest time is in user time already)
+        steal = f"{100.0 * (cpu1[7] - cpu0[7]) / (sum(cpu1[:8]) - sum(cpu0[:8])):.0f} %"
+    return (f"Measured on commit {commit}, {span}; the host took {steal} of the CPU time over the run "
+            f"(steal, /proc/stat). The machine's speed moves between hours: read each figure as this run's ratio.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions and sweep runs")
     args = ap.parse_args()
     reps, sweep_runs = (1, 8) if args.quick else (3, 24)
-    rows = []
+    rows, start, cpu0 = [], time.gmtime(), _cpu_times()
 
     q = filter_qp.measure(reps)
     cvx, best = q["cvxopt_us"], getattr(FilterSpec(), "solver", "piqp")
@@ -172,15 +202,16 @@ def main() -> None:
                  f"{t1:.1f} s, in each of two processes at once {t2:.1f} s (the slower); speed-up {speedup:.2f}x as above"))
     rate = kinematic_rate(reps)
     rows.append(("kinematic plant", f"{rate:.1f}", ">= 200", f"unicycle_overtaking: simulated s per wall s (median of {reps})"))
-    for label, scn in guard_kernel.scenes():
-        fast, slow = guard_kernel.measure(scn, reps)
-        rows.append((f"run with compiled / Python guard rollouts: {label}", f"{slow / fast:.2f}x", "-",
+    for kernel, label, scn in kernels.scenes():
+        fast, slow = kernels.measure(scn, reps, kernel)
+        rows.append((f"run with compiled / Python {kernel}: {label}", f"{slow / fast:.2f}x", "-",
                      f"whole run() {fast:.2f} s vs {slow:.2f} s (the least of {reps}), summaries equal"))
 
     head = "| figure | measured | goal | how |\n|---|---|---|---|"
     body = "\n".join(f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows)
     text = (f"# Benchmarks\n\n`python benchmarks/run_all.py{' --quick' if args.quick else ''}` on "
-            f"{os.cpu_count()} cores; each figure is a ratio measured within this one run.\n\n{head}\n{body}\n")
+            f"{os.cpu_count()} cores; each figure is a ratio measured within this one run.\n\n{head}\n{body}\n\n"
+            f"{_provenance(start, cpu0)}\n")
     print(text)
     out = ROOT / "results" / "benchmarks.md"
     out.parent.mkdir(exist_ok=True)

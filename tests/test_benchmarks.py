@@ -57,11 +57,33 @@ def test_the_two_process_ceiling_is_measured_in_fresh_processes():
     assert t1 > 0 and t2 > 0 and ceiling == 2 * t1 / t2
 
 
-def test_the_guard_kernel_benchmark_times_both_paths_of_one_scene():
+def test_the_kernel_benchmark_times_both_paths_of_one_scene_for_each_switch():
+    import c3bf_mj.manoeuvres as manoeuvres
+    import c3bf_mj.safety_layer as safety_layer
     from c3bf_mj.scenario import load_scenario
 
-    bench = _load("guard_kernel")
+    bench = _load("kernels")
     scn = load_scenario(ROOT / "scenarios" / "unicycle_overtaking.yaml").with_overrides(plant="kinematic", duration=3.0)
-    fast, slow = bench.measure(scn, 1)
-    assert fast > 0 and slow > 0
-    assert len(bench.scenes()) == 3
+    for kernel in bench.SWITCHES:
+        fast, slow = bench.measure(scn, 1, kernel)
+        assert fast > 0 and slow > 0
+    assert manoeuvres.COMPILED and safety_layer.COMPILED  # both switches back on
+    assert sorted({k for k, _, _ in bench.scenes()}) == sorted(bench.SWITCHES) and len(bench.scenes()) == 7
+
+
+def test_the_benchmark_table_says_which_commit_when_and_how_much_cpu_the_host_took():
+    import re
+    import time
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        run_all = importlib.import_module("run_all")
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    start, cpu0 = time.gmtime(), run_all._cpu_times()
+    sum(i * i for i in range(200_000))  # some CPU time between the two readings
+    line = run_all._provenance(start, cpu0)
+    assert re.match(r"Measured on commit ([0-9a-f]{7,}|an unknown commit)", line), line
+    assert re.search(r"\d{4}-\d\d-\d\d \d\d:\d\d-\d\d:\d\d UTC", line), line
+    assert re.search(r"took (\d+ %|not known)", line), line
+    assert "not known" in run_all._provenance(start, None)
