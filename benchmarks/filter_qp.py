@@ -54,6 +54,10 @@ def captured_ticks(names=SCENES):
             (self.u_min, self.u_max, self.max_rows, self.infeasible, np.array(u_ref), rows, brake))
         return res
 
+    import c3bf_mj.safety_layer as layer
+
+    compiled = getattr(layer, "COMPILED", None)  # the compiled float path decides inactive ticks itself:
+    layer.COMPILED = False  # the Python one (the same ticks, the same floats) asks ``holds_at_clip``
     SafetyFilter.solve = spy
     if holds is not None:
         SafetyFilter.holds_at_clip = spy_holds
@@ -64,6 +68,10 @@ def captured_ticks(names=SCENES):
         SafetyFilter.solve = original
         if holds is not None:
             SafetyFilter.holds_at_clip = holds
+        if compiled is None:
+            del layer.COMPILED
+        else:
+            layer.COMPILED = compiled
     return active, inactive
 
 

@@ -178,7 +178,8 @@ def main() -> None:
                  f"{q['many_rows']} rows (cone + braking + speed), median of 300 active ticks; piqp "
                  f"{q['many_piqp_median_us']:.1f} µs"))
     rows.append(("inactive tick", f"{q['inactive_median_us']:.1f} µs", "<= 5 µs",
-                 f"`SafetyFilter.solve` when clip(u_ref) satisfies every row, {q['inactive_ticks']} ticks of the same runs"))
+                 f"`SafetyFilter.solve` when clip(u_ref) satisfies every row, {q['inactive_ticks']} ticks of the same runs "
+                 "(the compiled float path decides these ticks without it)"))
     rows.append(density_tick.benchmark_row(500 if args.quick else 1000))
     for name in ("unicycle_multi_static", "unicycle_overtaking"):
         lp, ph, res, steps = mujoco_loop.measure(str(ROOT / "scenarios" / f"{name}.yaml"), reps)

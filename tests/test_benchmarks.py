@@ -87,3 +87,11 @@ def test_the_benchmark_table_says_which_commit_when_and_how_much_cpu_the_host_to
     assert re.search(r"\d{4}-\d\d-\d\d \d\d:\d\d-\d\d:\d\d UTC", line), line
     assert re.search(r"took (\d+ %|not known)", line), line
     assert "not known" in run_all._provenance(start, None)
+
+
+def test_the_qp_benchmark_captures_active_and_inactive_ticks_and_leaves_the_kernel_switch_on():
+    import c3bf_mj.safety_layer as safety_layer
+
+    active, inactive = _load("filter_qp").captured_ticks(("unicycle_multi_static",))
+    assert len(active) > 50 and len(inactive) > 1000  # the inactive ones: asked on the Python float path
+    assert safety_layer.COMPILED
