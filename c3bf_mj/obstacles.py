@@ -192,6 +192,7 @@ class ObstacleField:
         self.moving = np.array([not o.is_static for o in self.obstacles], dtype=bool)
         self._outlines = [outline(o.shape) for o in self.obstacles]
         self._discs = np.array([isinstance(o.shape, Circle) for o in self.obstacles], dtype=bool)
+        self._all_circles = bool(self._discs.all())
         self._cache: tuple[float, ObstacleStates] | None = None
         #: every obstacle static: ``states`` is the same at every t (computed once, read-only)
         self._still = not self.moving.any()
@@ -242,22 +243,32 @@ class ObstacleField:
         box = _footprint_box(footprint)
         if box is None:
             return self.polygon_clearances(footprint, pose, t)
-        global _box_clearances
-        if _box_clearances is None:  # Numba loads with the first run, not with the CLI
-            from c3bf_mj.clearance_kernel import box_clearances as _box_clearances
         (lo0, lo1), (hi0, hi1) = box
         x, y, yaw = pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         fr = float(footprint.radius)
         st = self.states(t)
-        out, delta, missing = _box_clearances((lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
+        if lo0 == hi0 and lo1 == hi1 and self._all_circles:  # a disc among circles: CPython's hypot, no kernel
+            cs, sn = math.cos(yaw), math.sin(yaw)
+            sx, sy = lo0 * cs - lo1 * sn + x, lo0 * sn + lo1 * cs + y  # the disc's centre (box_support)
+            out, delta, missing = [], None, 0
+            for o, (cx, cy) in zip(self.obstacles, st.c.tolist()):
+                gap = math.hypot(cx - sx, cy - sy)
+                near = not gap > 1e-6  # (polygon_distance calls nearly coincident points 0): the reference
+                out.append(math.nan if near else gap - o.shape.radius - fr)
+                missing += near
+            out = np.array(out)
+        else:
+            global _box_clearances
+            if _box_clearances is None:  # Numba loads with the first run, not with the CLI
+                from c3bf_mj.clearance_kernel import box_clearances as _box_clearances
+            out, delta, missing = _box_clearances((lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
         if missing:  # a circle from a disc footprint (CPython's hypot), or an overlap (the reference)
-            radius = self._closed_form[1]
             for i in np.flatnonzero(np.isnan(out)).tolist():
                 d = None
-                if self._discs[i] and lo0 == hi0 and lo1 == hi1:
+                if delta is not None and self._discs[i] and lo0 == hi0 and lo1 == hi1:
                     gap = math.hypot(*delta[i].tolist())
-                    if gap > 1e-6:  # (polygon_distance calls nearly coincident points 0)
-                        d = gap - radius[i] - fr
+                    if gap > 1e-6:
+                        d = gap - self.obstacles[i].shape.radius - fr
                 if d is None:
                     poly, r = self._outlines[i]
                     d = signed_distance(transform(footprint.vertices, *pose), fr,
