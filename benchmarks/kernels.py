@@ -34,9 +34,12 @@ def scenes() -> list:
     """(kernel, label, scenario) of the measured runs."""
     traffic = next(fs for fs in all_scenes("ackermann_1_10", "mujoco", "braking", ("traffic",))
                    if fs.label.endswith("draw1"))
-    shipped = lambda name, plant: load_scenario(ROOT / "scenarios" / f"{name}.yaml").with_overrides(plant=plant)  # noqa: E731
+    def shipped(name, plant):
+        return load_scenario(ROOT / "scenarios" / f"{name}.yaml").with_overrides(plant=plant)
+
     out = [("guard rollouts", "car in traffic (8 obstacles, MuJoCo)", traffic.scenario)]
-    out += [("guard rollouts", f"{name} (MuJoCo)", shipped(name, "mujoco")) for name in ("bicycle_multi_car", "unicycle_overtaking")]
+    out += [("guard rollouts", f"{name} (MuJoCo)", shipped(name, "mujoco"))
+            for name in ("bicycle_multi_car", "unicycle_overtaking")]
     out += [("float path", f"{name} ({plant})", shipped(name, plant))
             for name in ("unicycle_multi_static", "unicycle_overtaking") for plant in ("mujoco", "kinematic")]
     return out

@@ -27,7 +27,7 @@ from c3bf_mj.dynamics.base import ControlModel
 from c3bf_mj.kernel_cache import drop_stale_cache
 
 REST = manoeuvres.REST  # m/s (and rad/s): at rest (a constant of the compiled code)
-# The one place outside vehicles/ that selects by control model (tests/test_vehicles.py exempts it):
+# With row_kernel, the one place outside vehicles/ that selects by control model (tests/test_vehicles.py exempts both):
 # compiled code cannot call a model object, and the alternatives cost more than they save (a
 # function-typed argument: 55 µs a call to unbox; a dispatcher argument: never cached, 5-8 s of compiling a process)
 _UNICYCLE, _BICYCLE, _POINT_MASS = 0, 1, 2

@@ -9,7 +9,6 @@ with ``filter.solver: piqp`` (the same summary as the default exact2).
 
 from __future__ import annotations
 
-import copy
 import itertools
 import math
 
@@ -147,7 +146,8 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot):
             o, x = _obstacles(rng, k), random_state(model, rng)
             for a in (o.c, o.cd, o.cdd):  # read-only, as the field and the tracker give them
                 a.setflags(write=False)
-            obs = ObstacleStates(o.c, o.cd, o.cdd, o.radius, np.c_[o.radius, o.radius], np.zeros(k))  # the evasion's shapes
+            shapes = np.c_[o.radius, o.radius], np.zeros(k)  # axes and yaw, for the evasion
+            obs = ObstacleStates(o.c, o.cd, o.cdd, o.radius, *shapes)
             sensed = rng.random(k) < 0.8
             u_ref = rng.uniform(1.5 * model.u_min, 1.5 * model.u_max)
             fast = layer._scalar(model, None, obs, sensed, x, u_ref, 0.0)
@@ -223,7 +223,8 @@ def test_the_compiled_closed_forms_give_the_floats_of_their_python_source():
         yaw = float(rng.uniform(-4.0, 4.0))
         cs, sn = math.cos(yaw), math.sin(yaw)
         assert ck._box_point_distance(box, X, Y) == geometry.box_point_distance(box, X, Y)
-        fast, ref = ck._gjk(box, verts, c1, c2, X, Y, cs, sn), geometry.gjk_box_ellipse(box, verts, c1, c2, X, Y, cs, sn)
+        args = (box, verts, c1, c2, X, Y, cs, sn)
+        fast, ref = ck._gjk(*args), geometry.gjk_box_ellipse(*args)
         assert fast == ref or (np.isnan(fast) and np.isnan(ref)), (fast, ref)
         overlaps += int(np.isnan(ref))
     assert 50 < overlaps < 1950  # both separated and overlapping pairs
