@@ -30,31 +30,26 @@ _gjk = compiled_with(geometry.gjk_box_ellipse, box_support=_box_support,
 
 @njit(cache=True)
 def box_clearances(box, fr, centres, yaws, circle, radius, c1, c2, vertices, counts):
-    """(clearance (k,) m, delta (k, 2) m, how many clearances are NaN) for the footprint ``box`` =
-    (lo0, lo1, hi0, hi1, x, y, yaw) grown by fr (m) against obstacles at ``centres`` (k, 2) with
-    ``yaws`` (k,): circles (``circle`` (k,) bool) of ``radius`` (k,), ellipses of semi-axes c1, c2
-    (k,) whose polygons are ``vertices[i, :counts[i]]`` (k, P, 2). A circle from a disc footprint
-    is NaN with ``delta`` its centre minus the disc's (for CPython's ``math.hypot``)."""
+    """(clearance (k,) m, how many are NaN) for the footprint ``box`` = (lo0, lo1, hi0, hi1, x, y, yaw)
+    grown by fr (m) against obstacles at ``centres`` (k, 2) with ``yaws`` (k,): circles (``circle``
+    (k,) bool) of ``radius`` (k,), ellipses of semi-axes c1, c2 (k,) whose polygons are
+    ``vertices[i, :counts[i]]`` (k, P, 2). NaN for an overlap and for a circle from a disc footprint
+    (lo = hi: ``ObstacleField.clearances`` takes those with CPython's ``math.hypot``)."""
     lo0, lo1, hi0, hi1, x, y, yaw = box
     posed = (lo0, lo1, hi0, hi1, x, y, math.cos(yaw), math.sin(yaw))
     disc = lo0 == hi0 and lo1 == hi1
-    k = centres.shape[0]
-    out, delta, missing = np.full(k, np.nan), np.zeros((k, 2)), 0
-    if disc:
-        sx, sy = _box_support(posed, 1.0, 0.0)
-    for i in range(k):
+    out, missing = np.full(centres.shape[0], np.nan), 0
+    for i in range(centres.shape[0]):
         cx, cy = centres[i, 0], centres[i, 1]
         if circle[i]:
-            if disc:
-                delta[i, 0], delta[i, 1] = cx - sx, cy - sy
-            else:
+            if not disc:
                 out[i] = _box_point_distance(posed, cx, cy) - radius[i] - fr
         else:
             gap = _gjk(posed, vertices[i, :counts[i]], c1[i], c2[i], cx, cy, math.cos(yaws[i]), math.sin(yaws[i]))
             if gap > 1e-9:  # (NaN: overlap)
                 out[i] = gap - fr
         missing += int(out[i] != out[i])
-    return out, delta, missing
+    return out, missing
 
 
 def warm() -> None:

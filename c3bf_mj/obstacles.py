@@ -247,33 +247,31 @@ class ObstacleField:
         x, y, yaw = pose = (float(pose[0]), float(pose[1]), float(pose[2]))
         fr = float(footprint.radius)
         st = self.states(t)
-        if lo0 == hi0 and lo1 == hi1 and self._all_circles:  # a disc among circles: CPython's hypot, no kernel
-            cs, sn = math.cos(yaw), math.sin(yaw)
-            sx, sy = lo0 * cs - lo1 * sn + x, lo0 * sn + lo1 * cs + y  # the disc's centre (box_support)
-            out, delta, missing = [], None, 0
-            for o, (cx, cy) in zip(self.obstacles, st.c.tolist()):
-                gap = math.hypot(cx - sx, cy - sy)
-                near = not gap > 1e-6  # (polygon_distance calls nearly coincident points 0): the reference
-                out.append(math.nan if near else gap - o.shape.radius - fr)
-                missing += near
-            out = np.array(out)
-        else:
+        disc = lo0 == hi0 and lo1 == hi1
+        if not (disc and self._all_circles):
             global _box_clearances
             if _box_clearances is None:  # Numba loads with the first run, not with the CLI
                 from c3bf_mj.clearance_kernel import box_clearances as _box_clearances
-            out, delta, missing = _box_clearances((lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
-        if missing:  # a circle from a disc footprint (CPython's hypot), or an overlap (the reference)
+            # NaN for an overlap (the reference decides) and for a disc's circles (just below)
+            out, missing = _box_clearances((lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
+        if disc:  # a disc's circles in plain floats: CPython's hypot, which compiled code does not have
+            cs, sn = math.cos(yaw), math.sin(yaw)
+            sx, sy = lo0 * cs - lo1 * sn + x, lo0 * sn + lo1 * cs + y  # the disc's centre (box_support)
+            values = []
+            for o, (cx, cy) in zip(self.obstacles, st.c.tolist()):
+                gap = math.hypot(cx - sx, cy - sy) if isinstance(o.shape, Circle) else math.nan
+                # (polygon_distance calls nearly coincident points 0: the reference decides those)
+                values.append(gap - o.shape.radius - fr if gap > 1e-6 else math.nan)
+            if self._all_circles:
+                out, missing = np.array(values), sum(map(math.isnan, values))
+            else:
+                out = np.where(self._discs, values, out)
+                missing = int(np.isnan(out).sum())
+        if missing:  # an overlap, or touching: the reference
+            robot = transform(footprint.vertices, *pose)
             for i in np.flatnonzero(np.isnan(out)).tolist():
-                d = None
-                if delta is not None and self._discs[i] and lo0 == hi0 and lo1 == hi1:
-                    gap = math.hypot(*delta[i].tolist())
-                    if gap > 1e-6:
-                        d = gap - self.obstacles[i].shape.radius - fr
-                if d is None:
-                    poly, r = self._outlines[i]
-                    d = signed_distance(transform(footprint.vertices, *pose), fr,
-                                        transform(poly, *st.c[i].tolist(), float(st.yaw[i])), r)
-                out[i] = d
+                poly, r = self._outlines[i]
+                out[i] = signed_distance(robot, fr, transform(poly, *st.c[i].tolist(), float(st.yaw[i])), r)
         return out
 
     @functools.cached_property

@@ -20,8 +20,8 @@ import numpy as np
 from numba import njit
 
 from c3bf_mj.barriers import braking, collision_cone
-from c3bf_mj.barriers.braking import BrakingBackup, braking_terms
-from c3bf_mj.barriers.collision_cone import CollisionCone, closing_speed_terms, cone_terms
+from c3bf_mj.barriers.braking import BrakingBackup, braking_column, braking_terms
+from c3bf_mj.barriers.collision_cone import CollisionCone, closing_speed_terms, cone_lg, cone_terms
 from c3bf_mj.dynamics import bicycle, point_mass, unicycle
 from c3bf_mj.kernel_cache import drop_stale_cache
 from c3bf_mj.manoeuvre_kernel import _BICYCLE, _KINDS, _POINT_MASS, _UNICYCLE
@@ -30,7 +30,8 @@ HOLDS, VIOLATED, UNDECIDED, UNFILTERED = 1, 0, -1, 2  # screen's verdicts
 
 drop_stale_cache("row_kernel", (braking, collision_cone, bicycle, point_mass, unicycle, sys.modules[__name__]))
 _compile = njit(cache=True)
-_cone, _closing, _braking = _compile(cone_terms), _compile(closing_speed_terms), _compile(braking_terms)
+_cone, _cone_lg, _closing = _compile(cone_terms), _compile(cone_lg), _compile(closing_speed_terms)
+_braking, _braking_column = _compile(braking_terms), _compile(braking_column)
 _unicycle_kin = _compile(unicycle.kinematics_floats)
 _bicycle_kin = _compile(bicycle.kinematics_floats)
 _pm_kin = _compile(point_mass.kinematics_floats)
@@ -122,8 +123,8 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, 
         hi, lfi, dp0, dp1, dv0, dv1, ins = _cone(px, py, vx, vy, pf0, pf1, vf0, vf1, c[i, 0], c[i, 1], cd[i, 0],
                                                  cd[i, 1], cdd[i, 0], cdd[i, 1], rad[i] + rr + mg, ie2, ve2)
         h[i], lf[i], cone_in[i] = hi, lfi, ins
-        lg[i, 0] = -(dp0 * a0 + dp1 * b0) - (dv0 * c0 + dv1 * d0)
-        lg[i, 1] = -(dp0 * a1 + dp1 * b1) - (dv0 * c1 + dv1 * d1)
+        lg[i, 0] = _cone_lg(dp0, dp1, dv0, dv1, a0, b0, c0, d0)
+        lg[i, 1] = _cone_lg(dp0, dp1, dv0, dv1, a1, b1, c1, d1)
         inside[i] = ins and sensed[i]
     if not filtered:
         return UNFILTERED, h, lg, inside, offset
@@ -199,12 +200,8 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, 
             hb, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, _ = _braking(
                 cth, sth, pose[0], pose[1], c[i, 0], c[i, 1], rad[i], blo0, blo1, bhi0, bhi1, rho_r, bmargin, vt0,
                 vt1, eps2, stop, decel, ti >= 0, wi >= 0, om, w_om, yb, stop_r)
-            lfg0 = s0 * proj[0, 3] + s1 * proj[0, 4] + s_th * proj[0, 5] + s_om * proj[0, 6] - (
-                ks * (n0 * proj[0, 0] + n1 * proj[0, 1]) + kw * proj[0, 2])
-            lfg1 = s0 * proj[1, 3] + s1 * proj[1, 4] + s_th * proj[1, 5] + s_om * proj[1, 6] - (
-                ks * (n0 * proj[1, 0] + n1 * proj[1, 1]) + kw * proj[1, 2])
-            lfg2 = s0 * proj[2, 3] + s1 * proj[2, 4] + s_th * proj[2, 5] + s_om * proj[2, 6] - (
-                ks * (n0 * proj[2, 0] + n1 * proj[2, 1]) + kw * proj[2, 2])
+            parts = (s0, s1, s_th, s_om, ks, kw, n0, n1)
+            lfg0, lfg1, lfg2 = _column(parts, proj, 0), _column(parts, proj, 1), _column(parts, proj, 2)
             b = lfg0 + (hc0 * cd[i, 0] + hc1 * cd[i, 1]) + bgamma * hb
             res = lfg1 * u0 + lfg2 * u1 + b
             total += res
@@ -215,6 +212,14 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, 
     if not math.isfinite(r0 + r1 + total) or (-1e-9 <= worst and worst <= 1e-9):
         return UNDECIDED, h, lg, inside, offset
     return (HOLDS if worst > 0.0 else VIOLATED), h, lg, inside, offset
+
+
+@njit(cache=True)
+def _column(parts, proj, q):
+    """``braking_column`` of the column whose projections are proj[q] (f, then the inputs)."""
+    s0, s1, s_th, s_om, ks, kw, n0, n1 = parts
+    return _braking_column(s0, s1, s_th, s_om, ks, kw, n0, n1, proj[q, 0], proj[q, 1], proj[q, 2], proj[q, 3],
+                           proj[q, 4], proj[q, 5], proj[q, 6])
 
 
 @njit(cache=True)

@@ -32,6 +32,7 @@ from c3bf_mj.status import Status
 
 BINDING = 1e-9  # a row with residual lg u* + b at or below this is active (binding or relaxed) at u*
 COMPILED = True  # the float path through ``row_kernel`` where it applies (False: Python; tests, benchmarks)
+_row_kernel = None  # the module, once a layer has loaded it
 
 
 class TickRecord(NamedTuple):
@@ -168,9 +169,10 @@ class SafetyLayer:
         self.fixed_tuples = _row_tuples(self.fixed)
         self._screen = None  # (row_kernel.screen, its run-constant arguments) where the kernel applies
         if self.scalar and COMPILED:
-            from c3bf_mj import row_kernel  # Numba loads with the first run, not with the CLI
+            global _row_kernel
+            from c3bf_mj import row_kernel as _row_kernel  # Numba loads with the first run, not with the CLI
 
-            self._screen = row_kernel.layer_args(self)
+            self._screen = _row_kernel.layer_args(self)
         self._cone_r = None  # the cone radii while they do not change (no margin policy)
         self._no_row = _frozen(np.full(k, np.nan))
         self._none = _frozen(np.zeros(k, dtype=bool))
@@ -253,8 +255,7 @@ class SafetyLayer:
             inside = np.array([term[3] and on for term, on in zip(terms, flags)], dtype=bool)
             lg_norm = np.array([math.hypot(*term[2]) for term in terms])
         if not self.filtered:
-            return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
-                             self._no_row, self._none)
+            return self._untouched(model.clip(u_ref), h, lg_norm, inside)
         rows = self.speed_rows.scalar_rows(model, kin) + self.fixed_tuples
         start = len(rows)
         index = [j for j, on in enumerate(flags) if on]
@@ -265,16 +266,13 @@ class SafetyLayer:
         qp = self.qp
         offsets = [r[1] + r[3] * r[0] for r in rows]
         if len(rows) <= qp.max_rows and qp.holds_at_clip(u_ref, [r[2] for r in rows], offsets):
-            if self.evade is not None:
-                self.evade.reset()
             row_offset = self._no_row
             if index:
                 per_obstacle = [math.nan] * k
                 for j, b in zip(index, offsets[start:start + len(index)]):
                     per_obstacle[j] = b
                 row_offset = np.array(per_obstacle)
-            return _Decision(FilterResult(qp.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
-                             row_offset, self._none)
+            return self._held(u_ref, h, lg_norm, inside, row_offset)
         return self._array(model, obs, sensed, x_hat, u_ref, t)
 
     def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
@@ -283,15 +281,22 @@ class SafetyLayer:
         verdict, h, lg, inside, row_offset = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd,
                                                     obs.radius, sensed, *args)
         lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
-        if verdict == 2:  # filter none
-            return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
-                             self._no_row, self._none)
-        if verdict != 1:  # a row violated or tight at clip(u_ref): the arrays decide
+        if verdict == _row_kernel.UNFILTERED:
+            return self._untouched(model.clip(u_ref), h, lg_norm, inside)
+        if verdict != _row_kernel.HOLDS:  # a row violated or tight at clip(u_ref): the arrays decide
             return self._array(model, obs, sensed, x_hat, u_ref, t)
+        return self._held(u_ref, h, lg_norm, inside, row_offset)
+
+    def _held(self, u_ref, h, lg_norm, inside, row_offset) -> _Decision:
+        """Every row holds at clip(u_ref) by more than 1e-9: the QP does not act (and the evasion rests)."""
         if self.evade is not None:
             self.evade.reset()
-        return _Decision(FilterResult(self.qp.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
-                         row_offset, self._none)
+        return self._untouched(self.qp.clip(u_ref), h, lg_norm, inside, row_offset)
+
+    def _untouched(self, u, h, lg_norm, inside, row_offset=None) -> _Decision:
+        """The decision of a tick where the QP did not act: u (m,) = clip(u_ref); no row active."""
+        return _Decision(FilterResult(u, False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
+                         self._no_row if row_offset is None else row_offset, self._none)
 
     def _array(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
         """Barrier rows through ``value_and_gradient`` / ``rows_from`` (any barrier), then the QP."""
@@ -303,8 +308,7 @@ class SafetyLayer:
             inside = inside_all & sensed
             lg_norm = np.linalg.norm(dh_dx @ model.g(x_hat), axis=1)
         if not self.filtered:
-            return _Decision(FilterResult(model.clip(u_ref), False, Status.INACTIVE, 0.0, 0.0), h, lg_norm, inside,
-                             self._no_row, self._none)
+            return self._untouched(model.clip(u_ref), h, lg_norm, inside)
         parts = [self.speed_rows.rows(model, x_hat, t), self.fixed]
         start = parts[0].count + self.fixed.count
         near = None

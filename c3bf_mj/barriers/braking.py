@@ -170,8 +170,7 @@ class BrakingBackup(Barrier):
             (cx, cy), (dx, dy) = C[i], CD[i]
             h, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, inside = braking_terms(c, s, px, py, cx, cy, RAD[i],
                                                                                    *params)
-            lfg = [s0 * c0 + s1 * c1 + s_th * c_th + s_om * c_om - (ks * (n0 * a + n1 * b) + kw * z)
-                   for a, b, z, c0, c1, c_th, c_om in proj]
+            lfg = [braking_column(s0, s1, s_th, s_om, ks, kw, n0, n1, *col) for col in proj]
             out.append((h, lfg[0] + (hc0 * dx + hc1 * dy), tuple(lfg[1:]), inside))
         return out
 
@@ -186,8 +185,7 @@ def braking_terms(c, s, px, py, cx, cy, rad, lo0, lo1, hi0, hi1, rho_r, margin, 
     (has_om), w_om = |om|_eps, yb the yaw braking and stop_r its stop (s).
 
     Returns (h, the sparse part of dh/dx (x, y, theta, omega), ks, kw, n (2), dh/dc (2), inside):
-    dh/dx = sparse - ks n^T Jvt - kw dw/dx, so the column (a, b, z, c0, c1, c_th, c_om) of
-    ``scalar_terms``' projections gives ``s0 c0 + s1 c1 + s_th c_th + s_om c_om - (ks (n0 a + n1 b) + kw z)``."""
+    dh/dx = sparse - ks n^T Jvt - kw dw/dx, which ``braking_column`` projects on f or an input column."""
     r0, r1 = cx - px, cy - py  # rel = c - p
     b0, b1 = r0 * c + r1 * s, -r0 * s + r1 * c  # R^T rel
     # min and max spelt out as Python's (the first of equals: the compiled code keeps signed zeros)
@@ -253,3 +251,10 @@ def braking_terms(c, s, px, py, cx, cy, rad, lo0, lo1, hi0, hi1, rho_r, margin, 
         s_th -= kr * g_dth
         s_om -= dsig_r * stop_r * -g_th + sig_r * (om / w_om) / (2.0 * yb)
     return h, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, inside
+
+
+def braking_column(s0, s1, s_th, s_om, ks, kw, n0, n1, a, b, z, c0, c1, c_th, c_om):
+    """dh/dx col from ``braking_terms``' parts, for a column (f or one of g) given by its projections
+    (a, b, z) = (Jvt0 col, Jvt1 col, dw/dx col) and its entries (c0, c1, c_th, c_om) at x, y, theta,
+    omega (0 where the state has none)."""
+    return s0 * c0 + s1 * c1 + s_th * c_th + s_om * c_om - (ks * (n0 * a + n1 * b) + kw * z)

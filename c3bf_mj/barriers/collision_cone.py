@@ -150,7 +150,7 @@ class CollisionCone(Barrier):
             (cx, cy), (dx, dy), (ax, ay) = C[i], CD[i], CDD[i]
             h, lf, dp0, dp1, dv0, dv1, inside = cone_terms(px, py, vx, vy, pf0, pf1, vf0, vf1, cx, cy, dx, dy, ax, ay,
                                                            RAD[i] + rr + mg, ie2, ve2)
-            out.append((h, lf, tuple(-(dp0 * a + dp1 * b) - (dv0 * c + dv1 * d) for a, b, c, d in G), inside))
+            out.append((h, lf, tuple(cone_lg(dp0, dp1, dv0, dv1, *col) for col in G), inside))
         return out
 
     #: past this many obstacles ``scalar_terms`` runs on arrays (the same operations in the same
@@ -222,8 +222,7 @@ class CollisionCone(Barrier):
 def cone_terms(px, py, vx, vy, pf0, pf1, vf0, vf1, cx, cy, dx, dy, ax, ay, r, ie2, ve2):
     """The cone of one obstacle (centre c, velocity d, acceleration a; cone radius r m) seen from
     the reference point p with velocity v: (h, lf, dh/dp (2), dh/dv (2), inside), where
-    (pf0, pf1, vf0, vf1) are dp/dx f and dv/dx f; lg of an input column with projections
-    (a, b, c, d) is ``-(dp0 a + dp1 b) - (dv0 c + dv1 d)``."""
+    (pf0, pf1, vf0, vf1) are dp/dx f and dv/dx f; ``cone_lg`` gives each input column's Lg h."""
     p0, p1, v0, v1 = cx - px, cy - py, dx - vx, dy - vy
     s2 = p0 * p0 + p1 * p1 - r * r
     inside = s2 < ie2
@@ -235,6 +234,12 @@ def cone_terms(px, py, vx, vy, pf0, pf1, vf0, vf1, cx, cy, dx, dy, ax, ay, r, ie
     dp0, dp1, dv0, dv1 = v0 + k * p0, v1 + k * p1, p0 + q * v0, p1 + q * v1
     lf = -(dp0 * pf0 + dp1 * pf1) - (dv0 * vf0 + dv1 * vf1) + (dp0 * dx + dp1 * dy + (dv0 * ax + dv1 * ay))
     return h, lf, dp0, dp1, dv0, dv1, inside
+
+
+def cone_lg(dp0, dp1, dv0, dv1, a, b, c, d):
+    """Lg h of one input column from ``cone_terms``' dh/dp, dh/dv and the column's projections
+    (a, b, c, d) = (dp/dx g, dv/dx g) (a column of dh/dx = -(dh/dp Jp) - (dh/dv Jv))."""
+    return -(dp0 * a + dp1 * b) - (dv0 * c + dv1 * d)
 
 
 def closing_speed_terms(px, py, vx, vy, cx, cy, dx, dy):
