@@ -29,17 +29,20 @@ _gjk = compiled_with(geometry.gjk_box_ellipse, box_support=_box_support,
 
 
 @njit(cache=True)
-def box_clearances(box, fr, centres, yaws, circle, radius, c1, c2, vertices, counts):
-    """(clearance (k,) m, how many are NaN) for the footprint ``box`` = (lo0, lo1, hi0, hi1, x, y, yaw)
+def box_clearances(out, box, fr, centres, yaws, circle, radius, c1, c2, vertices, counts):
+    """How many of the clearances ``out`` (k,) m (written) are NaN, for the footprint ``box`` = (lo0, lo1, hi0, hi1, x, y, yaw)
     grown by fr (m) against obstacles at ``centres`` (k, 2) with ``yaws`` (k,): circles (``circle``
     (k,) bool) of ``radius`` (k,), ellipses of semi-axes c1, c2 (k,) whose polygons are
     ``vertices[i, :counts[i]]`` (k, P, 2). NaN for an overlap and for a circle from a disc footprint
-    (lo = hi: ``ObstacleField.clearances`` takes those with CPython's ``math.hypot``)."""
+    (lo = hi: ``ObstacleField.clearances`` takes those with CPython's ``math.hypot``). Only a scalar
+    is returned: boxing an array calls back into Python, where a signal's handler could raise inside
+    the compiled code."""
     lo0, lo1, hi0, hi1, x, y, yaw = box
     posed = (lo0, lo1, hi0, hi1, x, y, math.cos(yaw), math.sin(yaw))
     disc = lo0 == hi0 and lo1 == hi1
-    out, missing = np.full(centres.shape[0], np.nan), 0
+    missing = 0
     for i in range(centres.shape[0]):
+        out[i] = np.nan
         cx, cy = centres[i, 0], centres[i, 1]
         if circle[i]:
             if not disc:
@@ -49,7 +52,7 @@ def box_clearances(box, fr, centres, yaws, circle, radius, c1, c2, vertices, cou
             if gap > 1e-9:  # (NaN: overlap)
                 out[i] = gap - fr
         missing += int(out[i] != out[i])
-    return out, missing
+    return missing
 
 
 def warm() -> None:
@@ -58,5 +61,5 @@ def warm() -> None:
     c, yaw = np.zeros((1, 2)), np.zeros(1)
     for a in (c, yaw):
         a.setflags(write=False)
-    box_clearances((0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0), 0.0, c, yaw, np.ones(1, dtype=bool), np.ones(1), np.zeros(1),
-                   np.zeros(1), np.zeros((1, 1, 2)), np.ones(1, dtype=np.int64))
+    box_clearances(np.empty(1), (0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0), 0.0, c, yaw, np.ones(1, dtype=bool), np.ones(1),
+                   np.zeros(1), np.zeros(1), np.zeros((1, 1, 2)), np.ones(1, dtype=np.int64))

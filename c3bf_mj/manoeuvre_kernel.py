@@ -104,13 +104,14 @@ def _step(kind, x, u, dt, params):
 
 
 @njit(cache=True)
-def clear_until(kind, lo, hi, coupled, params, theta, heading, code, side, x0, t, t_end, dt, still_after,
+def clear_until(kind, lo, hi, coupled, params, theta, heading, code, side, x, t, t_end, dt, still_after,
                 lim_idx, lim_lo, lim_hi, box, fp_radius, c0, vel, radii, clear):
-    """(bad, x (n,), t): the manoeuvre (code, side) from (x0, t) at the control period dt (s) until
+    """(bad, t): the manoeuvre (code, side) from (x (n,), t) at the control period dt (s) until
     t_end, at rest after still_after, or (bad True) the first step whose clearance to the obstacles
-    (centres c0 + vel t (k, 2) m, radii (k,)) is <= clear (m); x, t that step or the last.
-    lim_*: the speed limits (index, lo, hi); box: the footprint's (lo0, lo1, hi0, hi1) m."""
-    x = x0.copy()
+    (centres c0 + vel t (k, 2) m, radii (k,)) is <= clear (m); x (in place) and t are that step or
+    the last. lim_*: the speed limits (index, lo, hi); box: the footprint's (lo0, lo1, hi0, hi1) m.
+    Only scalars are returned: boxing an array calls back into Python, where a signal's handler
+    could raise inside the compiled code (a SystemError instead of the interruption)."""
     before = np.empty_like(x)
     fixed = False
     lo0, lo1, hi0, hi1 = box
@@ -148,15 +149,15 @@ def clear_until(kind, lo, hi, coupled, params, theta, heading, code, side, x0, t
             elif d < worst:
                 worst = d
         if not nan and worst <= clear:
-            return True, x, t
+            return True, t
         if t >= still_after:
             rest = True
             for j in range(lim_idx.size):
                 if not abs(x[lim_idx[j]]) < REST:
                     rest = False
             if rest:
-                return False, x, t
-    return False, x, t
+                return False, t
+    return False, t
 
 
 def warm() -> None:

@@ -168,13 +168,14 @@ def _clear_until_compiled(args, name, x, t, t_end, dt, still_after, clear, exact
     kernel, margs, idx, lim_lo, lim_hi, box, fr, c0, v, radii = args
     code, side = kernel.manoeuvre_code(name)
     t, t_end, dt, clear, still_after = float(t), float(t_end), float(dt), float(clear), float(still_after)
-    x = np.array(x, dtype=float)  # a writable C array, as every call: one compiled signature
+    x = np.array(x, dtype=float)  # a writable C array, as every call: one compiled signature (stepped in place)
     while True:
-        bad, x, t = kernel.clear_until(*margs, code, side, x, t, t_end, dt, still_after, idx, lim_lo, lim_hi, box, fr,
-                                       c0, v, radii, clear)
+        bad, t = kernel.clear_until(*margs, code, side, x, t, t_end, dt, still_after, idx, lim_lo, lim_hi, box, fr,
+                                    c0, v, radii, clear)
         if not bad:
             return x, t
         if exact is None or not exact(x, t).min() > clear:
             return None
         if t >= still_after and all(abs(x[i]) < REST for i in limits):
             return x, t
+        x = x.copy()  # resumed on a copy: the state handed to ``exact`` stays as it was

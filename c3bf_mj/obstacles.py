@@ -253,7 +253,8 @@ class ObstacleField:
             if _box_clearances is None:  # Numba loads with the first run, not with the CLI
                 from c3bf_mj.clearance_kernel import box_clearances as _box_clearances
             # NaN for an overlap (the reference decides) and for a disc's circles (just below)
-            out, missing = _box_clearances((lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
+            out = np.empty(len(self.obstacles))
+            missing = _box_clearances(out, (lo0, lo1, hi0, hi1, x, y, yaw), fr, st.c, st.yaw, *self._closed_form)
         if disc:  # a disc's circles in plain floats: CPython's hypot, which compiled code does not have
             cs, sn = math.cos(yaw), math.sin(yaw)
             sx, sy = lo0 * cs - lo1 * sn + x, lo0 * sn + lo1 * cs + y  # the disc's centre (box_support)

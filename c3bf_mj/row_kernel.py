@@ -40,10 +40,12 @@ _pm_kin = _compile(point_mass.kinematics_floats)
 def layer_args(layer) -> tuple | None:
     """(screen, its run-constant arguments) for a ``SafetyLayer``, or None when its model, obstacle
     barrier or backup is not one the kernel computes (then the Python path runs). ``screen(x, r0,
-    r1, c, cd, cdd, rad, sensed, *args)`` is the float path of one tick: x (n,) the estimate,
-    u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,), sensed (k,) bool.
-    It returns (verdict, h (k,), Lg h (k, 2), inside (k,) bool (and sensed), row offset (k,),
-    NaN where not sensed)."""
+    r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)`` is the float path of one tick:
+    x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,),
+    sensed (k,) bool. It writes h (k,), Lg h (k, 2), inside (k,) bool (and sensed) and the row
+    offsets (k,), NaN where not sensed, and returns the verdict. Only the verdict is returned:
+    boxing an array calls back into Python, where a signal's handler could raise inside the
+    compiled code (a SystemError instead of the interruption)."""
     model, cone, backup = layer.model, layer.barrier, layer.backup
     kind = _KINDS.get(type(model))
     if kind is None or model.m != 2 or type(cone) is not CollisionCone or (
@@ -72,18 +74,18 @@ def layer_args(layer) -> tuple | None:
 
 # one entry per model, so that a run compiles (or loads) only its own model's kernel
 @njit(cache=True)
-def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, l, *args):
-    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, *args)
+def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, l, *args):
+    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)
 
 
 @njit(cache=True)
-def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, l_r, *args):
-    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, *args)
+def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, l_r, *args):
+    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)
 
 
 @njit(cache=True)
-def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, heading, *args):
-    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, *args)
+def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, heading, *args):
+    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)
 
 
 _ENTRIES = {_UNICYCLE: _screen_unicycle, _BICYCLE: _screen_bicycle, _POINT_MASS: _screen_point_mass}
@@ -99,8 +101,8 @@ def _dot(a, b):
 
 
 @njit(cache=True)
-def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, backup_on, backup_p, ti, wi,
-            speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg, fixed_b, filtered):
+def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, box, cone_p, brake_inside, backup_on,
+            backup_p, ti, wi, speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg, fixed_b, filtered):
     p, Jp, v, Jv, vt, Jvt, f, g, pose = kin
     px, py = p
     vx, vy = v
@@ -108,10 +110,6 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, 
     Jv0, Jv1 = Jv
     g0, g1 = g
     k = c.shape[0]
-    h = np.empty(k)
-    lg = np.empty((k, 2))
-    inside = np.zeros(k, dtype=np.bool_)
-    offset = np.full(k, np.nan)
     # the cone (CollisionCone.scalar_terms) for every obstacle
     rr, mg, ie2, ve2, gamma, inside_gamma = cone_p[0], cone_p[1], cone_p[2], cone_p[3], cone_p[4], cone_p[5]
     pf0, pf1, vf0, vf1 = _dot(Jp0, f), _dot(Jp1, f), _dot(Jv0, f), _dot(Jv1, f)
@@ -122,12 +120,12 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, 
     for i in range(k):
         hi, lfi, dp0, dp1, dv0, dv1, ins = _cone(px, py, vx, vy, pf0, pf1, vf0, vf1, c[i, 0], c[i, 1], cd[i, 0],
                                                  cd[i, 1], cdd[i, 0], cdd[i, 1], rad[i] + rr + mg, ie2, ve2)
-        h[i], lf[i], cone_in[i] = hi, lfi, ins
+        h[i], lf[i], cone_in[i], offset[i] = hi, lfi, ins, np.nan
         lg[i, 0] = _cone_lg(dp0, dp1, dv0, dv1, a0, b0, c0, d0)
         lg[i, 1] = _cone_lg(dp0, dp1, dv0, dv1, a1, b1, c1, d1)
         inside[i] = ins and sensed[i]
     if not filtered:
-        return UNFILTERED, h, lg, inside, offset
+        return UNFILTERED
     # clip(u_ref) and the residuals of SafetyFilter.holds_at_clip, in the rows' order: speed limits
     # (upper, then lower), the fixed rows, the sensed obstacles' cones, then their backups
     lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
@@ -210,8 +208,8 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, box, cone_p, brake_inside, 
     if rows == 0:
         worst = 1.0
     if not math.isfinite(r0 + r1 + total) or (-1e-9 <= worst and worst <= 1e-9):
-        return UNDECIDED, h, lg, inside, offset
-    return (HOLDS if worst > 0.0 else VIOLATED), h, lg, inside, offset
+        return UNDECIDED
+    return HOLDS if worst > 0.0 else VIOLATED
 
 
 @njit(cache=True)
@@ -249,4 +247,5 @@ def warm() -> None:
         if layer._screen is not None:
             obs = scn.obstacle_field().states(0.0)
             screen, args = layer._screen
-            screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool), *args)
+            screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool),
+                   np.empty(1), np.empty((1, 2)), np.empty(1, dtype=bool), np.empty(1), *args)

@@ -278,8 +278,10 @@ class SafetyLayer:
     def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
         """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers."""
         screen, args = self._screen
-        verdict, h, lg, inside, row_offset = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd,
-                                                    obs.radius, sensed, *args)
+        k = obs.count
+        h, lg, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k, dtype=bool), np.empty(k)
+        verdict = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd, obs.radius, sensed,
+                         h, lg, inside, row_offset, *args)
         lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)

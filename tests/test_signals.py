@@ -20,6 +20,8 @@ from c3bf_mj.signals import Terminated, deferred, terminate_as_interrupt
 from conftest import ROOT
 
 NAME = "long_run"
+#: s: long enough that a signal lands mid-run (the kinematic plant runs this scene at about 150x real time)
+LONG_S = 3600.0  # (the cap on durations)
 
 
 def _scene(tmp_path: Path, duration: float) -> Path:
@@ -31,7 +33,7 @@ def _scene(tmp_path: Path, duration: float) -> Path:
     return f
 
 
-def _start(tmp_path: Path, out: Path, duration: float = 600.0) -> subprocess.Popen:
+def _start(tmp_path: Path, out: Path, duration: float = LONG_S) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(ROOT), MUJOCO_GL="disable")
     return subprocess.Popen([sys.executable, "-m", "c3bf_mj.cli", "run", str(_scene(tmp_path, duration)),
                              "--out", str(out)], env=env, cwd=tmp_path, stdout=subprocess.PIPE,
@@ -67,7 +69,7 @@ def test_a_signal_ends_the_run_with_its_results_committed(sig, tmp_path):
     s = json.loads((out / NAME / "summary.json").read_text())
     assert s["complete"] is False and "interrupted" in s["reason"]
     assert (signal.Signals(sig).name if sig != signal.SIGINT else "Ctrl-C") in s["reason"]
-    assert 0 < s["ticks"] < 60000
+    assert 0 < s["ticks"] < LONG_S * 100  # (100 Hz control)
     assert {f.name for f in (out / NAME).iterdir()} == {"summary.json", "trace.npz", "scenario.yaml", "recording.rrd"}
     assert _hidden(out) == []
 
@@ -158,3 +160,24 @@ def test_deferred_holds_signals_until_the_block_ends():
                 done.append(True)
     assert done == [True, True]
     assert signal.getsignal(signal.SIGTERM) == before
+
+
+def test_the_compiled_kernels_run_no_python_in_which_a_signal_could_raise():
+    """A signal's handler raises where Python runs; a kernel that returned an array called back into
+    Python to box it (``_numba_unpickle``), and a signal landing there became a SystemError instead of
+    the interruption. The kernels return scalars only: a run with the guard, the row and clearance
+    kernels at work calls no Python from compiled code."""
+    import cProfile
+    import pstats
+
+    from c3bf_mj.runner import run
+    from c3bf_mj.scenario import load_scenario
+
+    scn = load_scenario(ROOT / "scenarios" / "unicycle_overtaking.yaml").with_overrides(plant="kinematic", duration=8.0)
+    run(scn)  # compiled (or loaded) first
+    profile = cProfile.Profile()
+    profile.runcall(run, scn)
+    called = {f[2]: v[0] for f, v in pstats.Stats(profile).stats.items()}
+    assert called.get("clear_until", 0) > 0 and called.get("_screen_unicycle", 0) > 0  # the kernels ran
+    assert called.get("box_clearances", 0) > 0
+    assert called.get("_numba_unpickle", 0) == 0
