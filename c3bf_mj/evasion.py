@@ -25,6 +25,7 @@ from c3bf_mj.manoeuvres import NAMES, REST, clear_until, footprint_clearance, ma
 from c3bf_mj.obstacles import ConstantVelocity, Obstacle, ObstacleField
 from c3bf_mj.oracle import CLEAR
 from c3bf_mj.robots import RobotSpec
+from c3bf_mj.sums import norm
 
 EXTRA_S = 1.0  # s of rollout after the time braking to rest takes
 MAX_GUARD_S = 4.0  # s: the guard's longest rollout (until the engaged obstacles have passed)
@@ -60,7 +61,7 @@ class Evasion:
         if not sensed.any() or self.hopeless:
             return self._keep_turning(x_hat)
         now = self._extrapolated(obs, sensed, t)
-        speed = float(np.linalg.norm(self.model.translational_velocity(x_hat)[0]))
+        speed = norm(self.model.translational_velocity(x_hat)[0])
         if speed < REST and not now.moving.any():
             return None  # at rest among still obstacles: braking has done all it can
         t_end = t + speed / self.model.braking_deceleration + EXTRA_S
@@ -98,7 +99,7 @@ class Evasion:
         if not (live & engaged).any():
             self.plan = None
             return None
-        speed = float(np.linalg.norm(self.model.translational_velocity(x_hat)[0]))
+        speed = norm(self.model.translational_velocity(x_hat)[0])
         p = np.array(self.model.pose(x_hat)[:2])
         rel = obs.c - p
         gap = np.linalg.norm(rel, axis=1) - obs.radius - self.reach
@@ -162,7 +163,7 @@ class Evasion:
                 return False
             x, t = end
             name = "brake"
-            speed = float(np.linalg.norm(self.model.translational_velocity(x)[0]))
+            speed = norm(self.model.translational_velocity(x)[0])
             horizon = speed / self.model.braking_deceleration + EXTRA_S
         end = clear_until(self.spec, self.model, now, name, x, t, t + horizon, self.dt, clear)
         if end is None:

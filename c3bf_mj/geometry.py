@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from c3bf_mj.sums import norm
+
 
 def rectangle(x_min: float, x_max: float, y_min: float, y_max: float) -> np.ndarray:
     """Corners (4, 2), counter-clockwise."""
@@ -77,7 +79,7 @@ def polygon_distance(A: np.ndarray, B: np.ndarray) -> float:
     if len(A) >= 2:
         best = min(best, float(_point_segment_distance(B, *_edges(A)).min()))
     if not np.isfinite(best):
-        best = float(np.linalg.norm(A[0] - B[0]))
+        best = norm(A[0] - B[0])
     return best
 
 

@@ -74,6 +74,7 @@ import numpy as np
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.obstacles import ObstacleField
 from c3bf_mj.trace import Trace
+from c3bf_mj.sums import norm
 
 REVERSE_SPEED = -0.05  #: m/s, below this the robot drives backwards
 REST_SPEED = 0.05  #: m/s, |v| at most this is at rest; also the least v_des that asks to move
@@ -169,7 +170,7 @@ def contact_kind(model: ControlModel, tr: Trace, field: ObstacleField) -> Outcom
     before = max(ic - 1, 0)
     x = tr.x[before]
     gap = tr.obstacle_c[before, j] - x[:2]
-    n = gap / max(float(np.linalg.norm(gap)), 1e-9)
+    n = gap / max(norm(gap), 1e-9)
     robot = float(model.translational_velocity(x)[0] @ n)
     obstacle = float(-(field.states(float(tr.t[before])).cd[j] @ n))
     name = "collision" if robot > CLOSING_SPEED or obstacle <= CLOSING_SPEED else "struck"

@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+from c3bf_mj.sums import dot
+
 #: returned by :func:`hard_optimum` when the rows cannot all be met
 INFEASIBLE = "infeasible"
 
@@ -136,16 +138,16 @@ def soft_optimum(r0: float, r1: float, soft, hard, w: float, start, floor: float
 def _value(r0, r1, S0, S1, SB, w, u0, u1) -> float:
     """F(u) = |u - r|^2 / 2 + w/2 sum min(0, a u + b)^2."""
     res = np.minimum(S0 * u0 + S1 * u1 + SB, 0.0)
-    return 0.5 * ((u0 - r0) ** 2 + (u1 - r1) ** 2) + 0.5 * w * float(res @ res)
+    return 0.5 * ((u0 - r0) ** 2 + (u1 - r1) ** 2) + 0.5 * w * dot(res, res)
 
 
 def _piece_minimum(r0, r1, a, c, b, hard, w, floor):
     """The minimiser of ``|v - r|^2 / 2 + w/2 sum (a v + b)^2`` (rows a, c, b (j,)) over ``hard``, or None."""
-    q00 = 1.0 + w * float(a @ a)
-    q01 = w * float(a @ c)
-    q11 = 1.0 + w * float(c @ c)
-    p0 = r0 - w * float(b @ a)
-    p1 = r1 - w * float(b @ c)
+    q00 = 1.0 + w * dot(a, a)
+    q01 = w * dot(a, c)
+    q11 = 1.0 + w * dot(c, c)
+    p0 = r0 - w * dot(b, a)
+    p1 = r1 - w * dot(b, c)
     # Q = L L^T with L = [[l00, 0], [l10, l11]]; y = L^T v, the unconstrained minimiser y* = L^{-1} p
     l00 = math.sqrt(q00)
     l10 = q01 / l00
@@ -184,8 +186,8 @@ def _line_search(r0, r1, soft, w, u0, u1, d0, d1) -> float:
     sigma = S0 * d0 + S1 * d1
     on = (rho < 0.0) | ((rho == 0.0) & (sigma < 0.0))  # violated just after t = 0
     # F'(t) = alpha + beta t on a piece
-    alpha = (u0 - r0) * d0 + (u1 - r1) * d1 + w * float(rho[on] @ sigma[on])
-    beta = d0 * d0 + d1 * d1 + w * float(sigma[on] @ sigma[on])
+    alpha = (u0 - r0) * d0 + (u1 - r1) * d1 + w * dot(rho[on], sigma[on])
+    beta = d0 * d0 + d1 * d1 + w * dot(sigma[on], sigma[on])
     leave = on & (sigma > 0.0)
     enter = ~on & (sigma < 0.0)
     kink = leave | enter

@@ -8,11 +8,10 @@
   with ``0 u >= -1``); the solution is polished on the active set PIQP reports
   (:func:`~c3bf_mj.qp_polish.polish`), exact to ~1e-12 instead of PIQP's ~1e-6.
 - ``solver="exact2"`` (two inputs only): :func:`~c3bf_mj.qp2.hard_optimum`, a dual
-  active-set method in floats, with a Farkas certificate when the rows conflict.
-  With more than ``SMALL`` rows (``max_rows``) the slack stages, and the hard QPs
-  around them, are exact as well (:func:`~c3bf_mj.qp2.soft_optimum`); up to
-  ``SMALL`` (every shipped scene) they stay PIQP's, which the golden runs hold.
-  Wherever the exact method does not settle, PIQP decides as above.
+  active-set method in floats, with a Farkas certificate when the rows conflict; the
+  slack stages, and the hard QPs around them, are exact as well
+  (:func:`~c3bf_mj.qp2.soft_optimum`). Wherever the exact method does not settle, PIQP
+  decides as above.
 - When the rows and bounds conflict the policy ``slack`` solves
   ``min |u - u_ref|^2 + w |s|^2, lg u + b + s >= 0, s >= 0`` level by level and
   reports max(s); ``brake`` returns the caller's braking input instead.
@@ -63,8 +62,8 @@ class SafetyFilter:
 
     ``max_rows`` is the most rows one tick can bring; ``slack_weight`` the
     penalty w on the squared slack (policy ``slack``); ``solver`` ``piqp`` or
-    ``exact2`` (two inputs: the exact QP, and past SMALL rows the exact slack stages; PIQP
-    where they do not settle).
+    ``exact2`` (two inputs: the exact QP and the exact slack stages; PIQP where they do
+    not settle).
     """
 
     def __init__(
@@ -96,9 +95,6 @@ class SafetyFilter:
         if self.m == 2:  # the same floats as qp2 (+0.0 where -eye has -0.0)
             self._box_cons = [((a, c), b) for a, c, b in self._box_triples]
         self.exact = solver == "exact2"
-        # exact2's slack stages (and the hard QPs around them) only past SMALL rows: every shipped
-        # scene keeps PIQP's there (its goldens; a MuJoCo run grows PIQP's 1e-11 into 1e-1)
-        self.exact_slack = self.exact and self.max_rows > self.SMALL
         self._solvers: dict[tuple[bool, int], piqp.DenseSolver] = {}
         self._slack = infeasible == "slack"
         self._solver(False, self.padded_size(1))  # set up now (the soft one on first use)
@@ -184,7 +180,7 @@ class SafetyFilter:
             if self.exact:
                 u = hard_optimum(r0, r1, rows.lg, rows.offset, self._box)
                 if u is INFEASIBLE:
-                    known = self.exact_slack
+                    known = self.exact
                 elif u is not None:
                     return FilterResult(np.array(u), True, Status.SOLVED, 0.0, _us(t0))
             return self._solve_active(t0, np.array((r0, r1)), rows, u_brake, np.array((u0, u1)), known)
@@ -289,7 +285,7 @@ class SafetyFilter:
         rows (k,) bool relaxed by s >= 0 and the others held, or None if PIQP fails. ``exact2``:
         :func:`~c3bf_mj.qp2.soft_optimum` from ``point`` (which meets the held rows), PIQP when it
         does not settle."""
-        if self.exact_slack:
+        if self.exact:
             A0, A1, B = rows.lg[:, 0], rows.lg[:, 1], rows.offset
             (lo0, hi0), (lo1, hi1) = self._box
             held = ~soft
@@ -316,7 +312,7 @@ class SafetyFilter:
     def _solve_hard(self, u_ref: np.ndarray, rows: Rows) -> np.ndarray | None:
         """The optimum of the hard QP, or None when there is none: ``exact2`` by
         :func:`~c3bf_mj.qp2.hard_optimum`, else (or when that cannot decide) PIQP, polished."""
-        if self.exact_slack:
+        if self.exact:
             u = hard_optimum(float(u_ref[0]), float(u_ref[1]), rows.lg, rows.offset, self._box)
             if u is INFEASIBLE:
                 return None

@@ -29,6 +29,7 @@ from c3bf_mj.robots import RobotSpec
 from c3bf_mj.safety_filter import FilterResult, SafetyFilter
 from c3bf_mj.scenario import Scenario
 from c3bf_mj.status import Status
+from c3bf_mj.sums import matmul
 
 BINDING = 1e-9  # a row with residual lg u* + b at or below this is active (binding or relaxed) at u*
 COMPILED = True  # the float path through ``row_kernel`` where it applies (False: Python; tests, benchmarks)
@@ -240,11 +241,15 @@ class SafetyLayer:
         return r
 
     def _scalar(self, model, kin, obs, sensed, x_hat, u_ref, t) -> _Decision:
-        """The tick through the barriers' scalar paths when clip(u_ref) clearly satisfies every row;
-        otherwise (the QP binds, 5-10 % of ticks) through ``_array``, so the QP sees exactly the
-        rows of the array path (the MuJoCo loop turns 1e-18 in u into 1e-9 in h within seconds)."""
+        """The tick through the barriers' float paths: their rows in plain floats, the same on every
+        machine (the array path's ``@`` goes through BLAS, whose rounding differs by CPU). The
+        compiled ``row_kernel`` decides first where it applies; the QP sees these rows when a row
+        binds or is tight at clip(u_ref)."""
         if self._screen is not None:
-            return self._screened(model, obs, sensed, x_hat, u_ref, t)
+            d = self._screened(model, obs, sensed, x_hat, u_ref, t)
+            if d is not None:
+                return d
+            kin = kin or model.kinematics(x_hat)
         k, barrier = obs.count, self.barrier
         h = lg_norm = self._no_row
         inside = self._none
@@ -273,10 +278,11 @@ class SafetyLayer:
                     per_obstacle[j] = b
                 row_offset = np.array(per_obstacle)
             return self._held(u_ref, h, lg_norm, inside, row_offset)
-        return self._array(model, obs, sensed, x_hat, u_ref, t)
+        return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, Rows.from_scalar(rows, model.m), start)
 
-    def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
-        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers."""
+    def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision | None:
+        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers; None when a row
+        is violated or tight at clip(u_ref) (the float rows and the QP decide)."""
         screen, args = self._screen
         k = obs.count
         h, lg, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k, dtype=bool), np.empty(k)
@@ -285,8 +291,8 @@ class SafetyLayer:
         lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
-        if verdict != _row_kernel.HOLDS:  # a row violated or tight at clip(u_ref): the arrays decide
-            return self._array(model, obs, sensed, x_hat, u_ref, t)
+        if verdict != _row_kernel.HOLDS:
+            return None
         return self._held(u_ref, h, lg_norm, inside, row_offset)
 
     def _held(self, u_ref, h, lg_norm, inside, row_offset) -> _Decision:
@@ -308,25 +314,28 @@ class SafetyLayer:
         if k:
             h, dh_dx, dh_dt, inside_all = barrier.value_and_gradient(model, x_hat, t, obs)
             inside = inside_all & sensed
-            lg_norm = np.linalg.norm(dh_dx @ model.g(x_hat), axis=1)
+            lg_norm = np.linalg.norm(matmul(dh_dx, model.g(x_hat)), axis=1)
         if not self.filtered:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
         parts = [self.speed_rows.rows(model, x_hat, t), self.fixed]
         start = parts[0].count + self.fixed.count
-        near = None
         if k and sensed.any():
             near = obs.subset(sensed)
             parts.append(barrier.rows_from(model, x_hat, near, h[sensed], dh_dx[sensed], dh_dt[sensed],
                                            inside_all[sensed]))
             if self.backup is not None:
                 parts.append(self.backup.rows(model, x_hat, t, near))
-        stacked = Rows.stack(parts, model.m)
+        return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, Rows.stack(parts, model.m), start)
+
+    def _decide(self, model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, stacked: Rows, start: int) -> _Decision:
+        """The QP on ``stacked``: the speed rows, the fixed rows, then from ``start`` one barrier row per
+        sensed obstacle (and after them the backup's); h, lg_norm, inside (k,) per obstacle."""
         res = self.qp.solve(u_ref, stacked, model.brake_input(x_hat, self.dt))
         limits_hold = True
         if res.active:
-            u0 = self.qp.clip(u_ref)
-            limits_hold = bool(np.all(parts[0].slack_at(u0) >= 0.0)
-                               and np.all(u0 @ self.fixed.lg.T + self.fixed.offset >= -BINDING))
+            at_clip = stacked.slack_at(self.qp.clip(u_ref))
+            speed = start - self.fixed.count
+            limits_hold = bool(np.all(at_clip[:speed] >= 0.0) and np.all(at_clip[speed:start] >= -BINDING))
         if self.evade is not None and res.active and _backup_broken(stacked, res.u):
             move = self.evade(x_hat, t, obs, sensed)
             if move is not None:
@@ -334,8 +343,9 @@ class SafetyLayer:
         elif self.evade is not None:
             self.evade.reset()
         row_offset, row_active = self._no_row, self._none
-        if near is not None:
-            stop = start + near.count
+        near = int(np.count_nonzero(sensed)) if obs.count else 0
+        if near:
+            k, stop = obs.count, start + near
             row_offset, row_active = np.full(k, np.nan), np.zeros(k, dtype=bool)
             row_offset[sensed] = stacked.offset[start:stop]
             row_active[sensed] = stacked.slack_at(res.u)[start:stop] <= BINDING

@@ -37,6 +37,7 @@ from pydantic import Field, model_validator
 
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.scenario import MAX_OBSTACLES, Finite, Positive, Section
+from c3bf_mj.sums import norm
 
 PATTERNS = ("crossing", "oncoming", "mixed")
 #: the third word of run i's generator seed [seed, i, TRAFFIC_STREAM] (the sweep's own draws use [seed, i])
@@ -79,7 +80,7 @@ def _min_distance(c0: np.ndarray, u: np.ndarray, point: np.ndarray, t0: float, t
     d = c0 - point
     uu = float(u @ u)
     t = t0 if uu == 0.0 else float(np.clip(-(d @ u) / uu, t0, t1))
-    return float(np.linalg.norm(d + u * t))
+    return norm(d + u * t)
 
 
 def generate(spec: TrafficSpec, scene: dict, rng: np.random.Generator, where: str = "traffic") -> list[dict]:

@@ -108,7 +108,9 @@ def test_a_barrier_instance_replaces_the_obstacle_rows():
     scn = _scene(duration=6.0)
     spec = load_robot(scn.robot)
     same = CollisionCone(spec.robot_radius, scn.filter.margin, scn.filter.gamma, inside="brake")
-    np.testing.assert_array_equal(c3bf_mj.run_scenario(scn, barrier=same).trace.u, run(scn).trace.u)
+    # a passed barrier goes through its checked array rows, the built-in one through the float rows:
+    # the same rows to rounding
+    np.testing.assert_allclose(c3bf_mj.run_scenario(scn, barrier=same).trace.u, run(scn).trace.u, rtol=0, atol=1e-9)
     wider = CollisionCone(spec.robot_radius + 0.5, scn.filter.margin, scn.filter.gamma, inside="brake")
     a, b = c3bf_mj.run_scenario(scn, barrier=wider).trace, run(scn).trace
     first = int(np.flatnonzero(b.sensed[:, 0])[0])  # nothing acted before: the same state in both runs

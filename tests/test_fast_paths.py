@@ -288,10 +288,11 @@ def _rows(lg, b):
 
 
 def test_exact2_equals_piqp_on_random_and_degenerate_instances():
-    """Same status and u to 1e-9 (bit for bit where both end on the same active set);
-    infeasible instances go through PIQP's slack stages with either solver."""
+    """Same status and u to 1e-9 (bit for bit where both end on the same active set); where the
+    rows conflict, exact2's own slack stages agree with PIQP's to PIQP's tolerance (test_qp2 checks
+    them against the brute-force KKT point)."""
     rng = np.random.default_rng(6)
-    statuses, identical = set(), 0
+    statuses, identical, hard = set(), 0, 0
     for _ in range(1500):
         lo, hi, u_ref, lg, b = _random_qp(rng)
         rows = _rows(lg, b)
@@ -300,11 +301,14 @@ def test_exact2_equals_piqp_on_random_and_degenerate_instances():
             ref = SafetyFilter(lo, hi, 14, infeasible).solve(u_ref, rows, brake)
             got = SafetyFilter(lo, hi, 14, infeasible, solver="exact2").solve(u_ref, rows, brake)
             assert got.status == ref.status and got.active == ref.active
-            assert np.max(np.abs(got.u - ref.u)) <= 1e-9, (got, ref, u_ref, lg, b, lo, hi)
+            tol = 1e-4 * (1.0 + np.abs(ref.u).max()) if ref.status == Status.SLACK else 1e-9  # as test_qp2
+            assert np.max(np.abs(got.u - ref.u)) <= tol, (got, ref, u_ref, lg, b, lo, hi)
             statuses.add(ref.status)
-            identical += np.array_equal(got.u, ref.u)
+            if ref.status != Status.SLACK:
+                hard += 1
+                identical += np.array_equal(got.u, ref.u)
     assert {Status.INACTIVE, Status.SOLVED, Status.SLACK, Status.BRAKE} <= statuses
-    assert identical > 0.9 * 3000
+    assert identical > 0.9 * hard
 
 
 def test_exact2_corner_with_three_tight_constraints():
@@ -337,7 +341,8 @@ def test_solver_is_validated_and_exact2_reproduces_the_piqp_run():
     fast = run(scn)
     strip = lambda s: {k: v for k, v in s.items() if k not in TIMING_FIELDS}  # noqa: E731
     assert strip(fast.summary) == strip(ref.summary)
-    np.testing.assert_allclose(fast.trace.u, ref.trace.u, rtol=0, atol=1e-12)
+    # the slack ticks: exact2's exact stages against PIQP's (polished) answer
+    np.testing.assert_allclose(fast.trace.u, ref.trace.u, rtol=0, atol=1e-9)
 
 
 def test_contact_monitor_skip_counts_every_contact(monkeypatch):

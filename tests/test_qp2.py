@@ -170,16 +170,18 @@ def test_exact2_slack_stages_give_the_status_and_u_of_piqp(levels):
     assert same >= 0.75 * n, same  # 83 % (one level), most instances relaxed: PIQP's 1e-9..1e-5 on the rest
 
 
-def test_shipped_sized_filters_keep_piqp_slack_stages():
-    """Up to 16 rows exact2 leaves the slack stages to PIQP (bit-identical to the golden runs)."""
+def test_every_filter_size_takes_the_exact_slack_stages():
+    """exact2 relaxes conflicting rows with its own slack stages whatever max_rows is (PIQP only
+    where they do not settle): a 16-row filter gives the 17-row one's floats, PIQP's to its tolerance."""
     lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
     rows = Rows(np.zeros(2), np.array([-2.0, -2.0]), np.array([[1.0, 0.0], [0.0, 1.0]]), np.zeros(2),
                 np.zeros(2, dtype=bool))
     small = SafetyFilter(lo, hi, 16, solver="exact2").solve(np.zeros(2), rows)
+    big = SafetyFilter(lo, hi, 17, solver="exact2").solve(np.zeros(2), rows)
     piqp_ref = SafetyFilter(lo, hi, 16, solver="piqp").solve(np.zeros(2), rows)
-    assert not SafetyFilter(lo, hi, 16, solver="exact2").exact_slack
-    assert SafetyFilter(lo, hi, 17, solver="exact2").exact_slack
-    assert small.status == Status.SLACK and np.array_equal(small.u, piqp_ref.u)
+    assert small.status == big.status == piqp_ref.status == Status.SLACK
+    assert np.array_equal(small.u, big.u) and np.max(np.abs(small.u - 1.0)) <= 1e-9
+    assert np.max(np.abs(small.u - piqp_ref.u)) <= 1e-6
 
 
 def test_infeasible_is_certified_only_when_the_rows_conflict():

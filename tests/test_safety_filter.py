@@ -19,6 +19,7 @@ from c3bf_mj.barriers import Rows
 from c3bf_mj.errors import StateError
 from c3bf_mj.status import Status
 from c3bf_mj.safety_filter import FilterResult, SafetyFilter
+from c3bf_mj.sums import matvec
 
 QP_TOL = 1e-6
 
@@ -79,7 +80,7 @@ def check_result(res: FilterResult, u_ref, lg, b, lo, hi):
     assert isinstance(res, FilterResult)
     u_star = exact_qp(u_ref, lg, b, lo, hi)
     u0 = np.clip(u_ref, lo, hi)
-    if np.all(lg @ u0 + b >= 0.0):
+    if np.all(matvec(lg, u0) + b >= 0.0):  # the filter's own residuals (BLAS rounds a tight row either way)
         assert res.status == Status.INACTIVE and not res.active
         np.testing.assert_array_equal(res.u, u0)
     else:

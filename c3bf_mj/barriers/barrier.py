@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from c3bf_mj.dynamics import ControlModel, Kinematics
+from c3bf_mj.sums import matmul, matvec
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,7 @@ class Rows:
 
     def slack_at(self, u: np.ndarray) -> np.ndarray:
         """Row residuals ``lg @ u + b`` at input u; >= 0 where a row holds, (k,)."""
-        return self.lg @ u + self.offset
+        return matvec(self.lg, u) + self.offset
 
     @staticmethod
     def empty(m: int) -> "Rows":
@@ -177,7 +178,7 @@ class Barrier(ABC):
     @staticmethod
     def rows_from_gradient(model, x, h, dh_dx, dh_dt, gamma, inside, level: int = 0) -> Rows:
         """Rows from h (k,), dh/dx (k, n), dh/dt (k,); gamma a float or (k,)."""
-        lf = dh_dx @ model.f(x) + dh_dt
-        lg = dh_dx @ model.g(x)
+        lf = matvec(dh_dx, model.f(x)) + dh_dt
+        lg = matmul(dh_dx, model.g(x))
         gamma = np.broadcast_to(np.asarray(gamma, dtype=float), h.shape).copy()
         return Rows(h, lf, lg, gamma, inside, np.full(h.shape, level, dtype=np.int8))

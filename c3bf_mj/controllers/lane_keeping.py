@@ -12,6 +12,7 @@ import numpy as np
 
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.dynamics.base import wrap_angle
+from c3bf_mj.sums import dot
 
 
 class LaneKeeping:
@@ -41,7 +42,7 @@ class LaneKeeping:
 
     def lateral_error(self, p: np.ndarray) -> float:
         """Signed offset (m) of the point p (2,) from the lane, positive to its left."""
-        return float((np.asarray(p, dtype=float) - self.point) @ self.normal)
+        return dot(np.asarray(p, dtype=float) - self.point, self.normal)
 
     def __call__(self, x: np.ndarray, t: float) -> np.ndarray:
         m, th, v = self.model, x[2], x[3]

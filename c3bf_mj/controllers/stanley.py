@@ -7,6 +7,7 @@ import numpy as np
 from c3bf_mj.controllers.spline import CubicPath
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.dynamics.base import wrap_angle
+from c3bf_mj.sums import dot
 
 
 class Stanley:
@@ -31,7 +32,7 @@ class Stanley:
         self._index = i = self.path_.nearest(front, self._index)
         path_th = self.path_.heading[i]
         normal = np.array([-np.sin(path_th), np.cos(path_th)])
-        e = float((self.path_.xy[i] - front) @ normal)
+        e = dot(self.path_.xy[i] - front, normal)
         delta = wrap_angle(path_th - th) + np.arctan2(self.k * e, self.k_soft + abs(v))
         beta = m.beta_from_delta(np.clip(delta, -np.pi / 2 + 1e-3, np.pi / 2 - 1e-3))
         return np.array([self.k1 * (self.v_des - v), beta])

@@ -16,10 +16,13 @@ Shape, size and orientation are taken as known; c'' is reported as 0.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from c3bf_mj.barriers import ObstacleStates
 from c3bf_mj.obstacles import ObstacleField
+from c3bf_mj.sums import matmul, matvec
 
 V0_STD = 3.0  # m/s, prior on the velocity at the first detection
 MIN_STD = 1e-6  # m, measurement noise floor so the update stays well posed with position_std = 0
@@ -47,15 +50,18 @@ class ConstantVelocityKalman:
         Q[0, 0] = Q[1, 1] = q * d**3 / 3.0
         Q[0, 2] = Q[2, 0] = Q[1, 3] = Q[3, 1] = q * d**2 / 2.0
         Q[2, 2] = Q[3, 3] = q * d
-        return F @ self.s, F @ self.P @ F.T + Q
+        return matvec(F, self.s), matmul(matmul(F, self.P), F.T) + Q
 
     def update(self, z: np.ndarray, t: float) -> None:
         """Fold in a position measurement z (2,) taken at t >= self.t."""
         s, P = self.predicted(t)
         S = P[:2, :2] + self.r2 * np.eye(2)
-        K = P[:, :2] @ np.linalg.inv(S)
-        self.s = s + K @ (z - s[:2])
-        self.P = (np.eye(4) - K[:, :2] @ np.eye(2, 4)) @ P
+        det = S[0, 0] * S[1, 1] - S[0, 1] * S[1, 0]
+        K = matmul(P[:, :2], np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]]) / det)  # P H^T S^-1
+        self.s = s + matvec(K, z - s[:2])
+        IKH = np.eye(4)
+        IKH[:, :2] -= K  # I - K H, H = [I 0]
+        self.P = matmul(IKH, P)
         self.P = 0.5 * (self.P + self.P.T)
         self.t = float(t)
 
@@ -109,8 +115,15 @@ class ObstaclePerceiver:
             s, P = f.predicted(t)
             c[i], cd[i] = s[:2], s[2:]
             self.known[i] = True
-            self.sigma[i] = float(np.sqrt(np.linalg.eigvalsh(P[:2, :2]).max()))
+            self.sigma[i] = _largest_std(P)
         cdd = np.zeros((k, 2))
         for a in (c, cd, cdd):  # read-only, as the field's own states
             a.setflags(write=False)
         return ObstacleStates(c, cd, cdd, truth.radius, truth.axes, truth.yaw)
+
+
+def _largest_std(P: np.ndarray) -> float:
+    """sqrt of the largest eigenvalue of the position block P[:2, :2] (symmetric), in floats."""
+    a, b, c = float(P[0, 0]), float(P[0, 1]), float(P[1, 1])
+    half = 0.5 * (a - c)
+    return math.sqrt(max(0.5 * (a + c) + math.sqrt(half * half + b * b), 0.0))

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from c3bf_mj.dynamics import Bicycle
+from c3bf_mj.sums import matmul
 
 
 def _actuator_ids(model, names):
@@ -47,7 +48,7 @@ def wheel_geometry(model, wheel_bodies, chassis="chassis"):
     mujoco.mj_kinematics(model, data)
     c = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, chassis)
     R, o = data.xmat[c].reshape(3, 3), data.xpos[c]
-    pos = (data.xpos[bid] - o) @ R
+    pos = matmul(data.xpos[bid] - o, R)
     geom = int(np.flatnonzero(model.geom_bodyid == bid[0])[0])
     return float(model.geom_size[geom][0]), pos
 

@@ -31,6 +31,7 @@ from c3bf_mj.plants.drives import skid_factor_of  # noqa: F401  (re-exported)
 from c3bf_mj.plants.mismatch import apply_mismatch
 from c3bf_mj.plants.world import compose_world, obstacle_body_name
 from c3bf_mj.robots import OBSTACLE_BIT, RobotSpec
+from c3bf_mj.sums import norm
 
 #: clearance beyond this is reported as this (m): far obstacles cost no exact distance
 DIST_MAX = 20.0
@@ -111,7 +112,7 @@ class MujocoPlant(Plant):
         self._set_initial_state(np.asarray(x0, dtype=float))
         # reach (m) of any robot geom point from the chassis origin, for the contact monitor's skip
         d = self.d
-        self._reach = max((float(np.linalg.norm(d.geom_xpos[g] - d.xpos[self.chassis]) + m.geom_rbound[g])
+        self._reach = max((norm(d.geom_xpos[g] - d.xpos[self.chassis]) + float(m.geom_rbound[g])
                            for g in self.robot_geoms), default=0.0)
 
     # -- set-up ----------------------------------------------------------------
