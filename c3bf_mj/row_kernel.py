@@ -42,8 +42,9 @@ def layer_args(layer) -> tuple | None:
     barrier or backup is not one the kernel computes (then the Python path runs). ``screen(x, r0,
     r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)`` is the float path of one tick:
     x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,),
-    sensed (k,) bool. It writes h (k,), Lg h (k, 2), inside (k,) bool (and sensed) and the row
-    offsets (k,), NaN where not sensed, and returns the verdict. Only the verdict is returned:
+    sensed (k,) bool. It writes h (k,), Lg h (k, 2), inside (k,) bool (and sensed), the row
+    offsets (k,), NaN where not sensed, and every row of the tick into rows (R, 7) (see ``_row``;
+    the fixed rows' places left to the caller), and returns the verdict. Only the verdict is returned:
     boxing an array calls back into Python, where a signal's handler could raise inside the
     compiled code (a SystemError instead of the interruption)."""
     model, cone, backup = layer.model, layer.barrier, layer.backup
@@ -74,18 +75,18 @@ def layer_args(layer) -> tuple | None:
 
 # one entry per model, so that a run compiles (or loads) only its own model's kernel
 @njit(cache=True)
-def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, l, *args):
-    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)
+def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, l, *args):
+    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)
 
 
 @njit(cache=True)
-def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, l_r, *args):
-    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)
+def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, l_r, *args):
+    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)
 
 
 @njit(cache=True)
-def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, heading, *args):
-    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)
+def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, heading, *args):
+    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)
 
 
 _ENTRIES = {_UNICYCLE: _screen_unicycle, _BICYCLE: _screen_bicycle, _POINT_MASS: _screen_point_mass}
@@ -101,7 +102,7 @@ def _dot(a, b):
 
 
 @njit(cache=True)
-def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, box, cone_p, brake_inside, backup_on,
+def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, box, cone_p, brake_inside, backup_on,
             backup_p, ti, wi, speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg, fixed_b, filtered):
     p, Jp, v, Jv, vt, Jvt, f, g, pose = kin
     px, py = p
@@ -131,23 +132,28 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, box,
     lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
     u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)
     u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
-    total, worst, rows = 0.0, np.inf, 0
+    total, worst, nr = 0.0, np.inf, 0
     for j in range(speed_index.size):  # SpeedLimits.scalar_rows: hi - x_i >= 0
         i = speed_index[j]
-        res = -g0[i] * u0 + -g1[i] * u1 + ((-f[i] + 0.0) + speed_gamma * (speed_hi[j] - x[i]))
+        b = (-f[i] + 0.0) + speed_gamma * (speed_hi[j] - x[i])
+        res = -g0[i] * u0 + -g1[i] * u1 + b
+        _row(rows, nr, speed_hi[j] - x[i], -f[i] + 0.0, -g0[i], -g1[i], speed_gamma, False, b)
+        nr += 1
         total += res
         worst = res if res < worst else worst
     for j in range(speed_index.size):  # x_i - lo >= 0
         i = speed_index[j]
-        res = (g0[i] + 0.0) * u0 + (g1[i] + 0.0) * u1 + ((f[i] + 0.0) + speed_gamma * (x[i] - speed_lo[j]))
+        b = (f[i] + 0.0) + speed_gamma * (x[i] - speed_lo[j])
+        res = (g0[i] + 0.0) * u0 + (g1[i] + 0.0) * u1 + b
+        _row(rows, nr, x[i] - speed_lo[j], f[i] + 0.0, g0[i] + 0.0, g1[i] + 0.0, speed_gamma, False, b)
+        nr += 1
         total += res
         worst = res if res < worst else worst
-    rows += 2 * speed_index.size
-    for j in range(fixed_b.size):
+    for j in range(fixed_b.size):  # the fixed rows (constants: the layer fills them in)
         res = fixed_lg[j, 0] * u0 + fixed_lg[j, 1] * u1 + fixed_b[j]
         total += res
         worst = res if res < worst else worst
-    rows += fixed_b.size
+    nr += fixed_b.size
     for i in range(k):
         if not sensed[i]:
             continue
@@ -158,14 +164,17 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, box,
                 dh[j] = -(dp0 * Jp0[j] + dp1 * Jp1[j]) - (dv0 * Jv0[j] + dv1 * Jv1[j])
             lfi = _dot_array(dh, f) + (dp0 * cd[i, 0] + dp1 * cd[i, 1] + (dv0 * cdd[i, 0] + dv1 * cdd[i, 1]))
             b = lfi + inside_gamma * hin
-            res = _dot_array(dh, g0) * u0 + _dot_array(dh, g1) * u1 + b
+            lg0, lg1 = _dot_array(dh, g0), _dot_array(dh, g1)
+            res = lg0 * u0 + lg1 * u1 + b
+            _row(rows, nr, hin, lfi, lg0, lg1, inside_gamma, True, b)
         else:
             b = lf[i] + gamma * h[i]
             res = lg[i, 0] * u0 + lg[i, 1] * u1 + b
+            _row(rows, nr, h[i], lf[i], lg[i, 0], lg[i, 1], gamma, cone_in[i], b)
         offset[i] = b
+        nr += 1
         total += res
         worst = res if res < worst else worst
-        rows += 1
     if backup_on:  # BrakingBackup.scalar_terms for the sensed obstacles
         blo0, blo1, bhi0, bhi1, rho_r, bmargin, eps2, decel, tau, bgamma, yb = (
             backup_p[0], backup_p[1], backup_p[2], backup_p[3], backup_p[4], backup_p[5], backup_p[6], backup_p[7],
@@ -195,21 +204,30 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, box,
         for i in range(k):
             if not sensed[i]:
                 continue
-            hb, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, _ = _braking(
+            hb, s0, s1, s_th, s_om, ks, kw, n0, n1, hc0, hc1, b_in = _braking(
                 cth, sth, pose[0], pose[1], c[i, 0], c[i, 1], rad[i], blo0, blo1, bhi0, bhi1, rho_r, bmargin, vt0,
                 vt1, eps2, stop, decel, ti >= 0, wi >= 0, om, w_om, yb, stop_r)
             parts = (s0, s1, s_th, s_om, ks, kw, n0, n1)
             lfg0, lfg1, lfg2 = _column(parts, proj, 0), _column(parts, proj, 1), _column(parts, proj, 2)
-            b = lfg0 + (hc0 * cd[i, 0] + hc1 * cd[i, 1]) + bgamma * hb
+            lfb = lfg0 + (hc0 * cd[i, 0] + hc1 * cd[i, 1])
+            b = lfb + bgamma * hb
             res = lfg1 * u0 + lfg2 * u1 + b
+            _row(rows, nr, hb, lfb, lfg1, lfg2, bgamma, b_in, b)
+            nr += 1
             total += res
             worst = res if res < worst else worst
-            rows += 1
-    if rows == 0:
+    if nr == 0:
         worst = 1.0
     if not math.isfinite(r0 + r1 + total) or (-1e-9 <= worst and worst <= 1e-9):
         return UNDECIDED
     return HOLDS if worst > 0.0 else VIOLATED
+
+
+@njit(cache=True)
+def _row(rows, n, h, lf, lg0, lg1, gamma, inside, offset):
+    """Row n of ``rows`` (R, 7): h, lf, Lg h (2), gamma, inside (1.0 / 0.0), offset = lf + gamma h."""
+    rows[n, 0], rows[n, 1], rows[n, 2], rows[n, 3] = h, lf, lg0, lg1
+    rows[n, 4], rows[n, 5], rows[n, 6] = gamma, 1.0 if inside else 0.0, offset
 
 
 @njit(cache=True)
@@ -248,4 +266,5 @@ def warm() -> None:
             obs = scn.obstacle_field().states(0.0)
             screen, args = layer._screen
             screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool),
-                   np.empty(1), np.empty((1, 2)), np.empty(1, dtype=bool), np.empty(1), *args)
+                   np.empty(1), np.empty((1, 2)), np.empty(1, dtype=bool), np.empty(1), np.empty((layer.qp.max_rows, 7)),
+                   *args)

@@ -174,6 +174,10 @@ class SafetyLayer:
             from c3bf_mj import row_kernel as _row_kernel  # Numba loads with the first run, not with the CLI
 
             self._screen = _row_kernel.layer_args(self)
+            speed = self.speed_rows.rows(model, np.zeros(model.n), 0.0)  # its levels only
+            self._head_levels = np.concatenate([speed.level, self.fixed.level]).astype(np.int8)
+            self._fixed_block = np.array([(r[0], r[1], *r[2], r[3], float(r[4]), r[1] + r[3] * r[0])
+                                          for r in self.fixed_tuples], dtype=float).reshape(self.fixed.count, 7)
         self._cone_r = None  # the cone radii while they do not change (no margin policy)
         self._no_row = _frozen(np.full(k, np.nan))
         self._none = _frozen(np.zeros(k, dtype=bool))
@@ -246,10 +250,7 @@ class SafetyLayer:
         compiled ``row_kernel`` decides first where it applies; the QP sees these rows when a row
         binds or is tight at clip(u_ref)."""
         if self._screen is not None:
-            d = self._screened(model, obs, sensed, x_hat, u_ref, t)
-            if d is not None:
-                return d
-            kin = kin or model.kinematics(x_hat)
+            return self._screened(model, obs, sensed, x_hat, u_ref, t)
         k, barrier = obs.count, self.barrier
         h = lg_norm = self._no_row
         inside = self._none
@@ -280,20 +281,36 @@ class SafetyLayer:
             return self._held(u_ref, h, lg_norm, inside, row_offset)
         return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, Rows.from_scalar(rows, model.m), start)
 
-    def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision | None:
-        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers; None when a row
-        is violated or tight at clip(u_ref) (the float rows and the QP decide)."""
+    def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
+        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers."""
         screen, args = self._screen
         k = obs.count
         h, lg, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k, dtype=bool), np.empty(k)
+        rows = np.empty((self.qp.max_rows, 7))
         verdict = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd, obs.radius, sensed,
-                         h, lg, inside, row_offset, *args)
+                         h, lg, inside, row_offset, rows, *args)
         lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
-        if verdict != _row_kernel.HOLDS:
-            return None
-        return self._held(u_ref, h, lg_norm, inside, row_offset)
+        if verdict == _row_kernel.HOLDS:
+            return self._held(u_ref, h, lg_norm, inside, row_offset)
+        near = int(np.count_nonzero(sensed))
+        return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, self._kernel_rows(rows, near),
+                            len(self._head_levels))
+
+    def _kernel_rows(self, buf: np.ndarray, near: int) -> Rows:
+        """The tick's rows from the kernel's buffer (R, 7) (``row_kernel._row``), ``near`` obstacles sensed:
+        those of ``Rows.from_scalar`` on the Python path, float for float."""
+        head = self._head_levels.size
+        speed = head - self.fixed.count
+        buf[speed:head] = self._fixed_block
+        per = 2 if self.backup is not None else 1
+        n = head + per * near
+        h, lf, lg0, lg1, gamma, inside, offset = (np.ascontiguousarray(col) for col in buf[:n].T)
+        level = np.concatenate([self._head_levels, np.zeros(near, dtype=np.int8), np.ones(near * (per - 1), dtype=np.int8)])
+        out = Rows(h, lf, np.column_stack((lg0, lg1)), gamma, inside == 1.0, level)
+        out.__dict__["offset"] = offset  # lf + gamma h, as ``Rows.offset`` computes it
+        return out
 
     def _held(self, u_ref, h, lg_norm, inside, row_offset) -> _Decision:
         """Every row holds at clip(u_ref) by more than 1e-9: the QP does not act (and the evasion rests)."""

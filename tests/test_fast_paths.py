@@ -129,10 +129,21 @@ def _layer(robot, filter_type, backup, k):
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
-def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot):
+def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monkeypatch):
     """``row_kernel.screen`` against ``SafetyLayer._scalar`` in Python: every field of the
-    decision equal as floats, on random states, obstacles (some inside the cone's circle or the
-    footprint, 0 to 20 of them), sensing masks and references (inside and outside the bounds)."""
+    decision equal as floats, and on the ticks the QP decides every field of every row it sees,
+    on random states, obstacles (some inside the cone's circle or the footprint, 0 to 20 of
+    them), sensing masks and references (inside and outside the bounds)."""
+    from c3bf_mj.safety_layer import SafetyLayer
+
+    seen_rows = {}
+    decide = SafetyLayer._decide
+
+    def recording(self, *args):
+        seen_rows[id(self)] = args[-2]  # the stacked rows
+        return decide(self, *args)
+
+    monkeypatch.setattr(SafetyLayer, "_decide", recording)
     rng = np.random.default_rng(11)
     seen = {"inactive": 0, "arrays": 0, "inside": 0}
     filters = (("c3bf", "braking"), ("c3bf", "none"), ("none", "none"))
@@ -150,8 +161,14 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot):
             obs = ObstacleStates(o.c, o.cd, o.cdd, o.radius, *shapes)
             sensed = rng.random(k) < 0.8
             u_ref = rng.uniform(1.5 * model.u_min, 1.5 * model.u_max)
+            seen_rows.clear()
             fast = layer._scalar(model, None, obs, sensed, x, u_ref, 0.0)
             ref = python._scalar(model, model.kinematics(x), obs, sensed, x, u_ref, 0.0)
+            assert (id(layer) in seen_rows) == (id(python) in seen_rows)
+            if seen_rows:
+                got, want = seen_rows[id(layer)], seen_rows[id(python)]
+                for name in ("h", "lf", "lg", "gamma", "inside", "level", "offset"):
+                    np.testing.assert_array_equal(getattr(got, name), getattr(want, name), err_msg=name)
             for name, a, b in zip(ref._fields, ref, fast):
                 if name == "res":
                     assert np.array_equal(a.u, b.u) and a[1:4] == b[1:4], (a, b)  # all but solve_us

@@ -248,5 +248,5 @@ def closing_speed_terms(px, py, vx, vy, cx, cy, dx, dy):
     norm = math.sqrt(p0 * p0 + p1 * p1)
     norm = 1e-9 if 1e-9 > norm else norm  # max(norm, 1e-9) as Python's
     pv = p0 * v0 + p1 * v1
-    k = pv / norm**3
+    k = pv / math.pow(norm, 3.0)  # = norm**3 in Python; compiled, ** 3 would be two products
     return pv / norm, v0 / norm - k * p0, v1 / norm - k * p1, p0 / norm, p1 / norm
