@@ -2,9 +2,9 @@
 
 On most ticks clip(u_ref) satisfies every row by more than 1e-9 and the QP does not bind. The
 layer then needs each obstacle's barrier value h, its Lg h, the inside flag and the row's
-offset, and the verdict that every row holds. ``screen`` computes these for the C3BF (with or
-without the braking backup) and the speed-limit and coupling rows, on the three built-in
-control models. It runs the plain-float functions the Python scalar path runs (each model's
+offset, and the verdict that every row holds; on the other ticks, every row for the QP.
+``screen`` computes these for the C3BF (with or without the braking backup) and the
+speed-limit and coupling rows, on the three built-in control models. It runs the plain-float functions the Python scalar path runs (each model's
 ``kinematics_floats``, ``collision_cone.cone_terms`` and ``closing_speed_terms``,
 ``braking.braking_terms``) and does the rest of ``SafetyLayer._scalar``'s arithmetic in the
 same order, so it gives the same numbers (``tests/test_fast_paths.py`` checks it against the

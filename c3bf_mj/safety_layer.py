@@ -6,9 +6,10 @@ stores the records (``Trace.store``) and the summary, the recording, the figures
 read them from there. Filter ``none`` is a pass-through (u* = clip(u_ref)) that still records
 what the C3BF would have seen.
 
-Two paths give the same numbers: a float path (the barriers' ``scalar_terms``) while
-clip(u_ref) satisfies every row by more than 1e-9, and the array path (``value_and_gradient``
-/ ``rows_from`` + ``SafetyFilter.solve``) otherwise, so the QP always sees the array rows.
+The rows come from the barriers' float paths (``scalar_terms``: plain floats, compiled in
+``row_kernel`` for the built-in ones), the same on every machine; when clip(u_ref) satisfies
+every row by more than 1e-9 the QP is not solved. A barrier without a float path takes the
+array path (``value_and_gradient`` / ``rows_from``). Either way ``_decide`` solves the QP.
 """
 
 from __future__ import annotations
@@ -348,24 +349,26 @@ class SafetyLayer:
         """The QP on ``stacked``: the speed rows, the fixed rows, then from ``start`` one barrier row per
         sensed obstacle (and after them the backup's); h, lg_norm, inside (k,) per obstacle."""
         res = self.qp.solve(u_ref, stacked, model.brake_input(x_hat, self.dt))
+        near = int(np.count_nonzero(sensed)) if obs.count else 0
+        slack = stacked.slack_at(res.u) if near or res.active else None  # each row's residual at u (k,)
         limits_hold = True
         if res.active:
             at_clip = stacked.slack_at(self.qp.clip(u_ref))
             speed = start - self.fixed.count
             limits_hold = bool(np.all(at_clip[:speed] >= 0.0) and np.all(at_clip[speed:start] >= -BINDING))
-        if self.evade is not None and res.active and _backup_broken(stacked, res.u):
+        if self.evade is not None and res.active and _backup_broken(stacked, slack):
             move = self.evade(x_hat, t, obs, sensed)
             if move is not None:
                 res = res._replace(u=move[0], status=Status.EVASION)
+                slack = stacked.slack_at(res.u)
         elif self.evade is not None:
             self.evade.reset()
         row_offset, row_active = self._no_row, self._none
-        near = int(np.count_nonzero(sensed)) if obs.count else 0
         if near:
             k, stop = obs.count, start + near
             row_offset, row_active = np.full(k, np.nan), np.zeros(k, dtype=bool)
             row_offset[sensed] = stacked.offset[start:stop]
-            row_active[sensed] = stacked.slack_at(res.u)[start:stop] <= BINDING
+            row_active[sensed] = slack[start:stop] <= BINDING
         return _Decision(res, h, lg_norm, inside, row_offset, row_active, limits_hold)
 
 
@@ -380,7 +383,7 @@ def _row_tuples(rows: Rows) -> list[tuple]:
                     rows.inside.tolist(), rows.level.tolist()))
 
 
-def _backup_broken(rows: Rows, u: np.ndarray) -> bool:
-    """Whether u violates a braking-backup row (level 1)."""
+def _backup_broken(rows: Rows, slack: np.ndarray) -> bool:
+    """Whether an input with residuals ``slack`` (k,) (``rows.slack_at``) violates a braking-backup row (level 1)."""
     b = rows.level == 1
-    return bool(b.any() and np.min(rows.slack_at(u)[b]) < -1e-9)
+    return bool(b.any() and np.min(slack[b]) < -1e-9)
