@@ -194,6 +194,11 @@ class ObstacleField:
         self._discs = np.array([isinstance(o.shape, Circle) for o in self.obstacles], dtype=bool)
         self._all_circles = bool(self._discs.all())
         self._cache: tuple[float, ObstacleStates] | None = None
+        self._prev: tuple[float, ObstacleStates] | None = None  # the one before (a look-ahead does not evict t)
+        # without waypoint motions only the centres change with t: the rest is shared, read-only
+        self._zeros, self._yaw_ro = np.zeros((k, 2)), self._yaw0.copy()
+        for a in (self._zeros, self._yaw_ro):
+            a.setflags(write=False)
         #: every obstacle static: ``states`` is the same at every t (computed once, read-only)
         self._still = not self.moving.any()
 
@@ -212,15 +217,22 @@ class ObstacleField:
         return max((o.motion.still_after for o in self.obstacles), default=0.0)
 
     def states(self, t: float) -> ObstacleStates:
-        if self._cache is not None and (self._cache[0] == t or self._still):
-            return self._cache[1]
-        c, cd, cdd = self._c0 + self._v * t, self._v.copy(), np.zeros_like(self._v)
-        for i in self._other:
-            c[i], cd[i], cdd[i] = self.obstacles[i].motion.state(t)
-        out = ObstacleStates(c, cd, cdd, self.radius, self.axes, self.yaws(t))
-        for a in (c, cd, cdd, out.yaw):  # read-only: cached, and handed to every caller at t
-            a.setflags(write=False)
-        self._cache = (t, out)
+        """The obstacles at t (s); every array read-only (cached, and handed to every caller at t)."""
+        for hit in (self._cache, self._prev):
+            if hit is not None and (hit[0] == t or self._still):
+                return hit[1]
+        c = self._c0 + self._v * t
+        if self._other:
+            cd, cdd = self._v.copy(), np.zeros_like(self._v)
+            for i in self._other:
+                c[i], cd[i], cdd[i] = self.obstacles[i].motion.state(t)
+            out = ObstacleStates(c, cd, cdd, self.radius, self.axes, self.yaws(t))
+            for a in (cd, cdd, out.yaw):
+                a.setflags(write=False)
+        else:
+            out = ObstacleStates(c, self._v, self._zeros, self.radius, self.axes, self._yaw_ro)
+        c.setflags(write=False)
+        self._prev, self._cache = self._cache, (t, out)
         return out
 
     def centres(self, ts) -> np.ndarray:
