@@ -4,11 +4,12 @@
 
 The scene is run 0 of a density spec (100 generated obstacles). Each sampled tick
 puts the robot at a random point of its nominal route at a random time (obstacle
-poses computed before the clock starts), and does what the runner's array path
-does, timed as the least of 3 runs: h and its gradient for every obstacle (the trace's h), the
-rows of the sensed ones only (within ``filter.sensing_radius``), the braking
-backup's rows for the C3BF, the speed rows, and the QP with the scene's solver
-(exact2: the exact 2-input QP and slack stages). The QP is active on most ticks
+poses computed before the clock starts), and runs the run's own ``SafetyLayer`` on it
+(sensing, then its rows and QP: the compiled float path for the C3BF, the array path for the
+DPCBF), timed as the least of 3 runs: h for every obstacle (the trace's h), the rows of the
+sensed ones only (within ``filter.sensing_radius``), the braking backup's rows for the C3BF,
+the speed rows, and the QP with the scene's solver (exact2: the exact 2-input QP and slack
+stages). The evasion is off (not part of rows + QP). The QP is active on most ticks
 (u_ref = full acceleration). Printed per filter: sensed obstacles (median, max),
 rows + QP time p50 / p99 (µs), the share of ticks the QP solved, relaxed (slack)
 or passed through, and the p99 of the same ticks with PIQP (padded to the next
@@ -23,10 +24,9 @@ from pathlib import Path
 
 import numpy as np
 
-from c3bf_mj.barriers import Rows, SpeedLimits
 from c3bf_mj.robots import load_robot
-from c3bf_mj.runner import backup_barrier, obstacle_barrier
 from c3bf_mj.safety_filter import SafetyFilter
+from c3bf_mj.safety_layer import SafetyLayer
 from c3bf_mj.sweep import load_sweep
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -46,11 +46,10 @@ def measure(scn, ticks: int, rng, qp_class=SafetyFilter, solver: str | None = No
     spec = load_robot(scn.robot)
     model = spec.control_model(heading=scn.initial.theta)
     field = scn.obstacle_field()
-    barrier = obstacle_barrier(scn, spec)
-    backup = backup_barrier(scn, spec, model)
-    speed = SpeedLimits(spec.speed_limits(), scn.filter.speed_gamma, level=2 if backup else 0)
-    max_rows = len(field) * (2 if backup else 1) + 2 * len(spec.speed_limits())
-    qp = qp_class(model.u_min, model.u_max, max_rows, scn.filter.infeasible, solver=solver or scn.filter.solver)
+    layer = SafetyLayer(scn, spec, model, field)
+    layer.evade = None  # rows + QP only
+    qp = layer.qp
+    layer.qp = qp_class(qp.u_min, qp.u_max, qp.max_rows, scn.filter.infeasible, solver=solver or scn.filter.solver)
     v_des = scn.reference.v_des
     u_ref = np.array([model.u_max[0], 0.0])
     times, sensed_n, status = [], [], []
@@ -63,21 +62,17 @@ def measure(scn, ticks: int, rng, qp_class=SafetyFilter, solver: str | None = No
             x[3] = rng.uniform(0.3, 1.0)
         else:
             x[2], x[3] = rng.uniform(0.3, 1.0), rng.uniform(-0.2, 0.2)
-        obs = field.states(t)
-        brake = model.brake_input(x, 1.0 / scn.control_hz)
+        field.states(t)  # the obstacle poses, before the clock
+        x.setflags(write=False)
         elapsed = np.inf
         for _ in range(repeat):  # the least of `repeat` runs of the same tick: the shared machine's preemptions left out
             t0 = time.perf_counter()
-            p_ref, _ = model.reference_point(x)
-            sensed = np.linalg.norm(obs.c - p_ref, axis=1) <= scn.filter.sensing_radius
-            h, dh_dx, dh_dt, inside = barrier.value_and_gradient(model, x, t, obs)
-            rows = [speed.rows(model, x, t)]
-            if sensed.any():
-                near = obs.subset(sensed)
-                rows.append(barrier.rows_from(model, x, near, h[sensed], dh_dx[sensed], dh_dt[sensed], inside[sensed]))
-                if backup is not None:
-                    rows.append(backup.rows(model, x, t, near))
-            res = qp.solve(u_ref, Rows.stack(rows, model.m), brake)
+            s = layer._sense(t, x)
+            if layer.scalar:
+                d = layer._scalar(model, s.kin, s.obs, s.sensed, x, u_ref, t)
+            else:
+                d = layer._array(model, s.obs, s.sensed, x, u_ref, t)
+            res, sensed = d.res, s.sensed
             elapsed = min(elapsed, (time.perf_counter() - t0) * 1e6)
         if j >= 20:  # warm-up ticks (first solver set-ups) left out
             times.append(elapsed)

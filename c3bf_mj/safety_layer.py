@@ -218,8 +218,12 @@ class SafetyLayer:
         if self.scalar:  # the same numbers in plain floats (numpy costs more than the arithmetic here)
             kin = model.kinematics(x_hat)
             (px, py), p_ref, v_ref = kin.p, kin.p, kin.v
-            sensed = np.array([math.sqrt((cx - px) * (cx - px) + (cy - py) * (cy - py)) <= self.radius
-                               for cx, cy in obs.scalar[0]], dtype=bool)
+            if obs.count > CollisionCone.MANY:  # the same operations elementwise: the same floats
+                dx, dy = obs.c[:, 0] - px, obs.c[:, 1] - py
+                sensed = np.sqrt(dx * dx + dy * dy) <= self.radius
+            else:
+                sensed = np.array([math.sqrt((cx - px) * (cx - px) + (cy - py) * (cy - py)) <= self.radius
+                                   for cx, cy in obs.scalar[0]], dtype=bool)
         else:
             p_ref, _ = model.reference_point(x_hat)
             v_ref = None

@@ -114,6 +114,41 @@ def test_many_obstacle_scalar_terms_on_arrays_equal_the_float_loop(robot, monkey
     assert inside_seen > 0  # the inside branch was exercised
 
 
+class _Given:
+    """A perceiver that reports the given obstacles (no tracker)."""
+
+    tracking = False
+
+    def __init__(self, obs):
+        self.obs, self.sigma = obs, np.zeros(obs.count)
+
+    def __call__(self, t):
+        return self.obs
+
+
+def test_many_obstacle_sensing_on_arrays_equals_the_float_loop(monkeypatch):
+    """Past ``CollisionCone.MANY`` obstacles the sensing mask is computed on arrays: the same mask,
+    with obstacles on the sensing circle to rounding."""
+    layer = _layer("diff_drive_4x4", "c3bf", "braking", 40)
+    rng = np.random.default_rng(4)
+    edge = 0
+    for _ in range(200):
+        x = random_state(layer.model, rng)
+        p = np.array(layer.model.kinematics(x).p)
+        ang = rng.uniform(0.0, 2.0 * np.pi, 40)
+        dist = np.where(rng.random(40) < 0.3, layer.radius, rng.uniform(0.0, 2.0 * layer.radius, 40))
+        c = p + dist[:, None] * np.c_[np.cos(ang), np.sin(ang)]
+        obs = ObstacleStates(c, np.zeros((40, 2)), np.zeros((40, 2)), np.full(40, 0.2))
+        layer.perceive = _Given(obs)
+        fast = layer._sense(0.0, x).sensed
+        monkeypatch.setattr(CollisionCone, "MANY", 10**9)
+        loop = layer._sense(0.0, x).sensed
+        monkeypatch.undo()
+        np.testing.assert_array_equal(fast, loop)
+        edge += int(np.sum(np.abs(np.hypot(*(c - p).T) - layer.radius) < 1e-12))
+    assert edge > 100  # obstacles right on the circle, where a different rounding would show
+
+
 def _layer(robot, filter_type, backup, k):
     from c3bf_mj.safety_layer import SafetyLayer
 

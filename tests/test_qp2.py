@@ -279,3 +279,16 @@ def test_the_compiled_active_set_gives_the_floats_of_its_python_source():
     res = SafetyFilter(np.array([-1.0, -1.0]), np.array([1.0, 1.0]), 40, solver="exact2").solve(np.array([2.0, 0.5]), many)
     assert res.status == Status.SOLVED and res.u.tolist() == [0.5, 0.5]  # u0 <= 0.5, through the array path
     assert len(qp2_kernel.active_set.signatures) == 1
+
+
+def test_the_compiled_dot_gives_the_floats_of_the_plain_sum():
+    """``qp2.dot`` (compiled) adds the products as ``sums.dot`` does, on contiguous and strided arrays."""
+    from c3bf_mj import qp2
+    from c3bf_mj.sums import dot
+
+    rng = np.random.default_rng(5)
+    for k in (0, 1, 2, 7, 40, 200):
+        for _ in range(200):
+            a, b = rng.normal(size=(k, 2)) * 10.0 ** rng.uniform(-3, 3, (k, 1)), rng.normal(size=(k, 2))
+            assert qp2.dot(a[:, 0], b[:, 1]) == dot(a[:, 0], b[:, 1])
+            assert qp2.dot(a[:, 0].copy(), a[:, 0].copy()) == dot(a[:, 0], a[:, 0])
