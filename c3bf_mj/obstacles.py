@@ -8,6 +8,7 @@ given; a static one without orientation lies along x.
 
 from __future__ import annotations
 
+import bisect
 import functools
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -110,19 +111,30 @@ class Waypoints(Motion):
 
     points: tuple[tuple[float, float, float], ...]
 
+    @functools.cached_property
+    def _times(self) -> list[float]:
+        return [float(p[0]) for p in self.points]
+
+    @functools.cached_property
+    def _turns(self) -> tuple[list[float], list[float]]:
+        """(start time, heading) of each segment that moves, in time order (made once)."""
+        pts = np.asarray(self.points, dtype=float)
+        d = np.diff(pts[:, 1:], axis=0)
+        moving = np.flatnonzero(np.any(d != 0.0, axis=1))
+        return [float(pts[j, 0]) for j in moving], [float(np.arctan2(d[j, 1], d[j, 0])) for j in moving]
+
     def _segment(self, t: float) -> int | None:
-        ts = [p[0] for p in self.points]
+        ts = self._times
         if t < ts[0] or t >= ts[-1]:
             return None
-        return int(np.searchsorted(ts, t, side="right") - 1)
+        return bisect.bisect_right(ts, t) - 1
 
     def state(self, t):
-        pts = np.asarray(self.points, dtype=float)
         i = self._segment(t)
         if i is None:
-            end = pts[0] if t < pts[0, 0] else pts[-1]
-            return end[1:].copy(), np.zeros(2), np.zeros(2)
-        (t0, x0, y0), (t1, x1, y1) = pts[i], pts[i + 1]
+            end = self.points[0] if t < self._times[0] else self.points[-1]
+            return np.array(end[1:], dtype=float), np.zeros(2), np.zeros(2)
+        (t0, x0, y0), (t1, x1, y1) = (tuple(map(float, p)) for p in self.points[i:i + 2])
         v = np.array([x1 - x0, y1 - y0]) / (t1 - t0)
         return np.array([x0, y0]) + v * (t - t0), v, np.zeros(2)
 
@@ -131,13 +143,10 @@ class Waypoints(Motion):
         return float(self.points[-1][0])
 
     def heading(self, t):
-        pts = np.asarray(self.points, dtype=float)
-        d = np.diff(pts[:, 1:], axis=0)
-        moving = np.flatnonzero(np.any(d != 0.0, axis=1) & (pts[:-1, 0] <= t))
-        if moving.size == 0:
-            return None
-        j = moving[-1]
-        return float(np.arctan2(d[j, 1], d[j, 0]))
+        """The heading (rad) of the last moving segment begun by t, None before the first."""
+        starts, headings = self._turns
+        j = bisect.bisect_right(starts, t) - 1
+        return None if j < 0 else headings[j]
 
 
 @dataclass(frozen=True)

@@ -88,7 +88,7 @@ class MujocoPlant(Plant):
                 self._linear.append((int(self.mocap[i]), *map(float, mo.position), *map(float, mo.velocity)))
             else:
                 self._varying.append(i)
-        self._fixed_yaw = self.field.fixed_yaw
+        self._varying_mocap = self.mocap[np.array(self._varying, dtype=int)]
         # bounding spheres for the clearance: pairs whose spheres are farther apart than the
         # best distance found so far cannot be nearer (MuJoCo's own broad phase uses the same bound);
         # an obstacle geom (its mocap body only yaws) bounds tighter by the horizontal distance to
@@ -126,21 +126,28 @@ class MujocoPlant(Plant):
 
     # -- the loop ----------------------------------------------------------------
     def _pose_obstacles(self, t: float, idx: np.ndarray | None = None) -> None:
-        """Move the mocap bodies ``idx`` (default: the moving ones) to c(t)."""
+        """Move the mocap bodies ``idx`` (default: the moving ones) to c(t), and turn them to their yaw."""
         if idx is None:
             pos = self.d.mocap_pos
             for mid, x0, y0, vx, vy in self._linear:  # = c0 + v t, as ObstacleField.states
                 pos[mid, 0], pos[mid, 1] = x0 + vx * t, y0 + vy * t
-            if not self._varying and self._fixed_yaw:
-                return
-            idx = np.array(self._varying, dtype=int) if self._fixed_yaw else self._moving
-        if not idx.size:
+            if self._varying:  # waypoint motions, one by one as ObstacleField.states (a static or
+                # constant-velocity obstacle keeps the yaw it was given at 0)
+                obstacles = self.field.obstacles
+                c = np.array([obstacles[i].motion.state(t)[0] for i in self._varying])
+                yaw = np.array([obstacles[i].yaw(t) for i in self._varying], dtype=float)
+                self._place(self._varying_mocap, c, yaw)
             return
-        st = self.field.states(t)
-        self.d.mocap_pos[self.mocap[idx], :2] = st.c[idx]
-        half = 0.5 * st.yaw[idx]
-        self.d.mocap_quat[self.mocap[idx], 0] = np.cos(half)
-        self.d.mocap_quat[self.mocap[idx], 3] = np.sin(half)
+        if idx.size:
+            st = self.field.states(t)
+            self._place(self.mocap[idx], st.c[idx], st.yaw[idx])
+
+    def _place(self, mocap: np.ndarray, c: np.ndarray, yaw: np.ndarray) -> None:
+        """Mocap bodies (j,) to centres c (j, 2) m, turned by yaw (j,) rad about z."""
+        self.d.mocap_pos[mocap, :2] = c
+        half = 0.5 * yaw
+        self.d.mocap_quat[mocap, 0] = np.cos(half)
+        self.d.mocap_quat[mocap, 3] = np.sin(half)
 
     def _count_contact(self) -> None:
         """Count this physics state if any robot-obstacle contact has dist < 0."""
