@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from c3bf_mj.sums import norm
+from c3bf_mj.sums import matmul, norm
 
 
 def rectangle(x_min: float, x_max: float, y_min: float, y_max: float) -> np.ndarray:
@@ -37,7 +37,7 @@ def ellipse_polygon(c1: float, c2: float, n: int = 64) -> np.ndarray:
 def transform(points: np.ndarray, x: float, y: float, yaw: float) -> np.ndarray:
     """Points (P, 2) from a body frame posed at (x, y, yaw) into the world."""
     c, s = np.cos(yaw), np.sin(yaw)
-    return points @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+    return matmul(points, np.array([[c, s], [-s, c]])) + np.array([x, y])
 
 
 def _edges(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +67,7 @@ def polygon_distance(A: np.ndarray, B: np.ndarray) -> float:
     gap when apart, minus the penetration depth when they overlap."""
     axes = np.vstack([_normals(A), _normals(B)])
     if len(axes):
-        pa, pb = A @ axes.T, B @ axes.T
+        pa, pb = matmul(A, axes.T), matmul(B, axes.T)
         overlap = np.minimum(pa.max(0) - pb.min(0), pb.max(0) - pa.min(0))
         if np.all(overlap >= 0.0):
             return -float(overlap.min())
@@ -95,7 +95,7 @@ def point_distances(A: np.ndarray, ra: float, points: np.ndarray, radii: np.ndar
     out = np.empty(points.shape[0])
     if len(A) >= 3:
         axes = _normals(A)
-        pa, pb = A @ axes.T, points @ axes.T  # (P, S), (K, S)
+        pa, pb = matmul(A, axes.T), matmul(points, axes.T)  # (P, S), (K, S)
         overlap = np.minimum(pa.max(0) - pb, pb - pa.min(0))
         inside = np.all(overlap >= 0.0, axis=1)
         out[inside] = -overlap[inside].min(axis=1)

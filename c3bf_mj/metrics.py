@@ -73,8 +73,8 @@ import numpy as np
 
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.obstacles import ObstacleField
+from c3bf_mj.sums import dot, matvec, norm
 from c3bf_mj.trace import Trace
-from c3bf_mj.sums import norm
 
 REVERSE_SPEED = -0.05  #: m/s, below this the robot drives backwards
 REST_SPEED = 0.05  #: m/s, |v| at most this is at rest; also the least v_des that asks to move
@@ -139,7 +139,7 @@ def forward_range(model: ControlModel, x0: np.ndarray) -> tuple[float, float]:
 def held_back(model: ControlModel, tr: Trace) -> np.ndarray:
     """(ticks,) bool: the filter commanded less forward acceleration than clip(u_ref)."""
     c = forward_gain(model, tr.x[0])
-    return (tr.u - np.clip(tr.u_ref, model.u_min, model.u_max)) @ c < -INPUT_TOL
+    return matvec(tr.u - np.clip(tr.u_ref, model.u_min, model.u_max), c) < -INPUT_TOL
 
 
 def ahead(route: Route, positions: np.ndarray, centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
@@ -171,8 +171,8 @@ def contact_kind(model: ControlModel, tr: Trace, field: ObstacleField) -> Outcom
     x = tr.x[before]
     gap = tr.obstacle_c[before, j] - x[:2]
     n = gap / max(norm(gap), 1e-9)
-    robot = float(model.translational_velocity(x)[0] @ n)
-    obstacle = float(-(field.states(float(tr.t[before])).cd[j] @ n))
+    robot = dot(model.translational_velocity(x)[0], n)
+    obstacle = -dot(field.states(float(tr.t[before])).cd[j], n)
     name = "collision" if robot > CLOSING_SPEED or obstacle <= CLOSING_SPEED else "struck"
     return Outcome(name, round(robot, 6) + 0.0, round(obstacle, 6) + 0.0)  # + 0.0: no -0.0
 
@@ -197,7 +197,7 @@ def judge_outcome(model: ControlModel, tr: Trace, field: ObstacleField, route: R
     if contact is not None:
         return contact
     speeds = np.array([model.speed(x) for x in tr.x])
-    a_ref = np.clip(tr.u_ref, model.u_min, model.u_max) @ forward_gain(model, tr.x[0])
+    a_ref = matvec(np.clip(tr.u_ref, model.u_min, model.u_max), forward_gain(model, tr.x[0]))
     if deadlocked(speeds, held_back(model, tr), a_ref, v_des, int(round(deadlock_s * control_hz))):
         return Outcome("deadlock")
     if len(field):

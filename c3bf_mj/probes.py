@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from c3bf_mj.barriers.barrier import ObstacleStates
+from c3bf_mj.sums import dot, matmul
 from c3bf_mj.table_measure import LG_ZERO
 from c3bf_mj.verdicts import Domain, DomainVerdict
 
@@ -86,7 +87,7 @@ class Probe:
 def box_sup(lg: np.ndarray, rest: float, u_min: np.ndarray, u_max: np.ndarray) -> tuple[float, np.ndarray]:
     """``max over u in [u_min, u_max] of lg . u + rest`` and a maximiser (exact: separable over a box)."""
     u = np.where(lg >= 0.0, u_max, u_min)
-    return float(lg @ u + rest), u
+    return dot(lg, u) + float(rest), u
 
 
 def probe_states(robot: str, r: float, radius: float):
@@ -150,8 +151,8 @@ def run_probes(robot: str, radius: float, margin: float) -> list[Probe]:
     for name, barrier in barriers(robot, margin):
         for state, x, obs in probe_states(robot, r, radius):
             h, dh_dx, dh_dt, _ = barrier.value_and_gradient(model, x, 0.0, obs)
-            lg = dh_dx[0] @ model.g(x)
-            rest = float(dh_dx[0] @ model.f(x) + dh_dt[0] + barrier.gamma * h[0])
+            lg = matmul(dh_dx[0], model.g(x))
+            rest = float(dot(dh_dx[0], model.f(x)) + dh_dt[0] + barrier.gamma * h[0])
             best, u = box_sup(lg, rest, model.u_min, model.u_max)
             out.append(Probe(name, robot, state, float(h[0]), tuple(float(v) for v in lg), best,
                              tuple(float(v) for v in u), rest))

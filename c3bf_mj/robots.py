@@ -23,6 +23,7 @@ from c3bf_mj.errors import ModelError
 from c3bf_mj.geometry import circle_polygon, rectangle
 from c3bf_mj.vehicles import VEHICLES, Vehicle, vehicle_of
 from c3bf_mj.vehicles.mjcf import KIND_TEXT, declared_kind, numeric, object_id
+from c3bf_mj.sums import matmul, matvec
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 #: robot name -> declared vehicle kind (the shipped robots: every models/<name>/robot.xml)
@@ -186,7 +187,7 @@ def load_robot(name: str) -> RobotSpec:
     R, origin = data.xmat[chassis].reshape(3, 3), data.xpos[chassis]
 
     def to_body(p):
-        return (np.asarray(p) - origin) @ R
+        return matmul(np.asarray(p) - origin, R)
 
     ref = to_body(data.site_xpos[object_id(model, mujoco.mjtObj.mjOBJ_SITE, "reference_point", name)])[:2]
     footprint = _footprint(model, data, to_body, R)
@@ -217,7 +218,7 @@ def _footprint(model, data, to_body, R) -> Footprint:
         raise ModelError("robot model has no collision geom with the obstacle bit")
     if len(geoms) == 1:
         g = geoms[0]
-        axis = (data.geom_xmat[g].reshape(3, 3) @ np.array([0.0, 0.0, 1.0])) @ R
+        axis = matmul(matvec(data.geom_xmat[g].reshape(3, 3), (0.0, 0.0, 1.0)), R)
         vertical = abs(abs(axis[2]) - 1.0) < 1e-9
         if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE or (
             model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER and vertical
@@ -229,7 +230,7 @@ def _footprint(model, data, to_body, R) -> Footprint:
     for g in geoms:
         centre, half = model.geom_aabb[g][:3], model.geom_aabb[g][3:]
         local = centre + signs * half
-        world = data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
+        world = data.geom_xpos[g] + matmul(local, data.geom_xmat[g].reshape(3, 3).T)
         corners.append(to_body(world))
     pts = np.vstack(corners)
     lo, hi = pts[:, :2].min(0), pts[:, :2].max(0)

@@ -13,19 +13,30 @@ import numpy as np
 
 
 def matvec(A: np.ndarray, x) -> np.ndarray:
-    """A (k, n) times x (n,): (k,), ``sum_j A[:, j] x[j]`` added from j = 0."""
+    """A (..., n) times x (n,): (...), ``sum_j A[..., j] x[j]`` added from j = 0."""
     xs = [float(v) for v in x]
     if not xs:
-        return np.zeros(A.shape[0])
-    out = A[:, 0] * xs[0]
+        return np.zeros(A.shape[:-1])
+    out = A[..., 0] * xs[0]
     for j in range(1, len(xs)):
-        out = out + A[:, j] * xs[j]
+        out = out + A[..., j] * xs[j]
     return out
 
 
 def matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A (k, n) times B (n, m): (k, m), each column a ``matvec``."""
-    return np.column_stack([matvec(A, B[:, c]) for c in range(B.shape[1])]) if B.shape[1] else np.zeros((A.shape[0], 0))
+    """A (..., n) times B (n, m): (..., m) (a stack of rows times one matrix), added as ``matvec``."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    if B.shape[0] == 0:
+        return np.zeros(A.shape[:-1] + B.shape[1:])
+    out = A[..., 0, None] * B[0]
+    for j in range(1, B.shape[0]):
+        out = out + A[..., j, None] * B[j]
+    return out
+
+
+def left(M: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """M (a, b) times each matrix of the stack S (k, b, c): (k, a, c), added as ``matvec``."""
+    return np.swapaxes(matmul(np.swapaxes(S, -1, -2), M.T), -1, -2)
 
 
 def dot(a, b) -> float:

@@ -37,7 +37,7 @@ from pydantic import Field, model_validator
 
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.scenario import MAX_OBSTACLES, Finite, Positive, Section
-from c3bf_mj.sums import norm
+from c3bf_mj.sums import dot, norm
 
 PATTERNS = ("crossing", "oncoming", "mixed")
 #: the third word of run i's generator seed [seed, i, TRAFFIC_STREAM] (the sweep's own draws use [seed, i])
@@ -78,8 +78,8 @@ def _min_distance(c0: np.ndarray, u: np.ndarray, point: np.ndarray, t0: float, t
     if t1 < t0:
         return np.inf
     d = c0 - point
-    uu = float(u @ u)
-    t = t0 if uu == 0.0 else float(np.clip(-(d @ u) / uu, t0, t1))
+    uu = dot(u, u)
+    t = t0 if uu == 0.0 else float(np.clip(-dot(d, u) / uu, t0, t1))
     return norm(d + u * t)
 
 

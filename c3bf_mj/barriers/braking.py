@@ -38,6 +38,7 @@ from operator import mul
 import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
+from c3bf_mj.sums import dot, left, matmul, matvec
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # d/dtheta R(theta) = J R(theta)
 _I2 = np.eye(2)[None]  # (1, 2, 2)
@@ -71,7 +72,7 @@ class BrakingBackup(Barrier):
         v_t, Jv = model.translational_velocity(x)  # (2,), (2, n)
 
         rel = obstacles.c - np.array([px, py])  # (k, 2) world, c - p
-        cb = rel @ R  # (k, 2) body frame: R^T (c - p)
+        cb = matmul(rel, R)  # (k, 2) body frame: R^T (c - p)
         qb = np.clip(cb, self.lo, self.hi)
         eb = cb - qb
         rho = np.linalg.norm(eb, axis=1)
@@ -90,18 +91,19 @@ class BrakingBackup(Barrier):
             inv_rho = np.where(inside, 0.0, inv_rho)
         d = gap - obstacles.radius - self.rho_r - self.margin
 
-        n = nb @ R.T  # (k, 2) world
+        n = matmul(nb, R.T)  # (k, 2) world
         # dn_b/dc_b = (I - n_b n_b^T) D / rho, D = diag(clipped axes); zero inside the box
         clipped = (np.abs(eb) > 0.0).astype(float)  # (k, 2)
         Nb = (_I2 - nb[:, :, None] * nb[:, None, :]) * clipped[:, None, :] * inv_rho[:, None, None]
-        Nw = R @ Nb @ R.T  # (k, 2, 2): dn/dc; dn/dp = -Nw
-        dcb_dth = -(rel @ _J.T) @ R  # (k, 2): -R^T J (c - p)
-        dn_dth = n @ _J.T + (R @ (Nb @ dcb_dth[:, :, None]))[:, :, 0]  # J n + R Nb dcb/dth
+        Nw = matmul(left(R, Nb), R.T)  # (k, 2, 2): dn/dc; dn/dp = -Nw
+        dcb_dth = matmul(-matmul(rel, _J.T), R)  # (k, 2): -R^T J (c - p)
+        Nb_dcb = Nb[:, :, 0] * dcb_dth[:, 0:1] + Nb[:, :, 1] * dcb_dth[:, 1:2]  # (k, 2): Nb dcb/dth
+        dn_dth = matmul(n, _J.T) + matmul(Nb_dcb, R.T)  # J n + R Nb dcb/dth
 
-        s = n @ v_t
+        s = matvec(n, v_t)
         root = np.sqrt(s * s + self.eps**2)
         sig, dsig = 0.5 * (s + root), 0.5 * (1.0 + s / root)
-        w = np.sqrt(v_t @ v_t + self.eps**2)
+        w = np.sqrt(dot(v_t, v_t) + self.eps**2)
         stop = w / (2.0 * self.decel) + self.reaction
         h = d - sig * stop
 
@@ -113,17 +115,17 @@ class BrakingBackup(Barrier):
         dh_dx[:, 0:2] = -dh_dc  # d/dp = -d/dc for both d and n
         if ti is not None:
             dd_dth = -(n[:, 1] * rel[:, 0] - n[:, 0] * rel[:, 1])  # -n^T J (c - p)
-            ds_dth = dn_dth @ v_t
+            ds_dth = matvec(dn_dth, v_t)
             dh_dx[:, ti] += dd_dth - dsig * stop * ds_dth
-        ds_dx_v = n @ Jv  # (k, n): n^T dv_t/dx
-        dw_dx = (v_t @ Jv) / w  # (n,)
+        ds_dx_v = matmul(n, Jv)  # (k, n): n^T dv_t/dx
+        dw_dx = matmul(v_t, Jv) / w  # (n,)
         dh_dx -= (dsig * stop)[:, None] * ds_dx_v + (sig / (2.0 * self.decel))[:, None] * dw_dx[None, :]
         wi = model.yaw_rate_index
         if wi is not None:  # the yaw rate is a state: a turning robot swings its corners on before it stops turning
             om = x[wi]
-            Jr = rel @ _J.T  # (k, 2): J (c - p)
+            Jr = matmul(rel, _J.T)  # (k, 2): J (c - p)
             g_th = -(n[:, 0] * Jr[:, 0] + n[:, 1] * Jr[:, 1])  # dd/dtheta
-            dg_dc = -(Nw[:, 0, :] * Jr[:, 0:1] + Nw[:, 1, :] * Jr[:, 1:2]) + n @ _J.T  # (k, 2)
+            dg_dc = -(Nw[:, 0, :] * Jr[:, 0:1] + Nw[:, 1, :] * Jr[:, 1:2]) + matmul(n, _J.T)  # (k, 2)
             dg_dth = -(dn_dth[:, 0] * Jr[:, 0] + dn_dth[:, 1] * Jr[:, 1])
             sr = -g_th * om
             root_r = np.sqrt(sr * sr + self.eps**2)

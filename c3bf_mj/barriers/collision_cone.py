@@ -34,6 +34,7 @@ from operator import mul
 import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
+from c3bf_mj.sums import matmul
 
 
 INSIDE_MODES = ("hold", "brake")
@@ -110,7 +111,7 @@ class CollisionCone(Barrier):
         d_root = np.where(inside, 0.0, nv / root)[:, None] * p
         dh_dp = v + d_root
         dh_dv = p + (root / nv)[:, None] * v
-        dh_dx = -(dh_dp @ Jp) - (dh_dv @ Jv)
+        dh_dx = -matmul(dh_dp, Jp) - matmul(dh_dv, Jv)
         dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
         return h, dh_dx, dh_dt, inside
 
@@ -212,7 +213,7 @@ class CollisionCone(Barrier):
         h = pv / norm
         dh_dp = v / norm[:, None] - (pv / norm**3)[:, None] * p
         dh_dv = p / norm[:, None]
-        dh_dx = -(dh_dp @ Jp) - (dh_dv @ Jv)
+        dh_dx = -matmul(dh_dp, Jp) - matmul(dh_dv, Jv)
         dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
         return h, dh_dx, dh_dt
 

@@ -59,6 +59,7 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
+from c3bf_mj.sums import matmul
 
 #: the paper's defaults (and the public code's)
 K_LAMBDA, K_MU, SCALE = 0.1, 0.5, 1.05
@@ -108,6 +109,6 @@ class DynamicParabolic(Barrier):
         dq_dp = np.where(inside, 0.0, 1.0 / q)[:, None] * p
         dh_dp = ((vy - 2.0 * a * q * vy * vx / w) / n)[:, None] * e_perp + (a * vy * vy / w + b)[:, None] * dq_dp
         dh_dv = e + (2.0 * a * q * vy / w)[:, None] * e_perp - (a * q * vy * vy / w**3)[:, None] * v
-        dh_dx = -(dh_dp @ Jp) - (dh_dv @ Jv)
+        dh_dx = -matmul(dh_dp, Jp) - matmul(dh_dv, Jv)
         dh_dt = np.einsum("ij,ij->i", dh_dp, obstacles.cd) + np.einsum("ij,ij->i", dh_dv, obstacles.cdd)
         return h, dh_dx, dh_dt, inside

@@ -44,6 +44,7 @@ import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier, ObstacleStates
 from c3bf_mj.dynamics import ControlModel
+from c3bf_mj.sums import matmul
 
 POINTS = ("axle", "reference")
 
@@ -112,6 +113,6 @@ class EllipseCBF(Barrier):
 
     def value_and_gradient(self, model, x, t, obstacles):
         _, _, Md, h, (_, Jp, _, _) = self.terms(model, x, obstacles)
-        dh_dx = -2.0 * Md @ Jp
+        dh_dx = matmul(-2.0 * Md, Jp)
         dh_dt = 2.0 * np.einsum("ki,ki->k", Md, obstacles.cd)
         return h, dh_dx, dh_dt, h < 0.0

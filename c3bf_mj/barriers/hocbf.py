@@ -35,6 +35,7 @@ import numpy as np
 
 from c3bf_mj.barriers.barrier import Barrier
 from c3bf_mj.barriers.ellipse import EllipseCBF
+from c3bf_mj.sums import matmul
 
 
 class HOCBF(Barrier):
@@ -103,7 +104,7 @@ def _second_order(M, Md, h1, Jp, q, Jq, obstacles, kappa):
     w = obstacles.cd - q  # (k, 2) obstacle velocity relative to the point's drift velocity
     Mw = np.einsum("kij,kj->ki", M, w)
     h2 = 2.0 * np.einsum("ki,ki->k", Md, w) + kappa * h1
-    dh_dx = -2.0 * (Mw @ Jp + Md @ Jq) - 2.0 * kappa * (Md @ Jp)
+    dh_dx = -2.0 * (matmul(Mw, Jp) + matmul(Md, Jq)) - 2.0 * kappa * matmul(Md, Jp)
     dh_dt = 2.0 * (np.einsum("ki,ki->k", Mw, obstacles.cd) + np.einsum("ki,ki->k", Md, obstacles.cdd))
     dh_dt = dh_dt + 2.0 * kappa * np.einsum("ki,ki->k", Md, obstacles.cd)
     return h2, dh_dx, dh_dt, h1 < 0.0

@@ -7,6 +7,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from c3bf_mj.sums import matvec
+
 
 class Kinematics(NamedTuple):
     """One state's terms in plain floats, for the barriers' scalar paths (numpy costs
@@ -209,7 +211,7 @@ class ControlModel(ABC):
         return X[:, 0], X[:, 1], th
 
     def xdot(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        return self.f(x) + self.g(x) @ u
+        return self.f(x) + matvec(self.g(x), u)
 
     def step(self, x: np.ndarray, u: np.ndarray, dt: float) -> np.ndarray:
         """One RK4 step of length dt (s) with u held constant; heading wrapped."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from c3bf_mj.dynamics.base import ControlModel, Kinematics
+from c3bf_mj.sums import dot, matvec
 
 _JP = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0))
 _JV = ((0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
@@ -66,7 +67,7 @@ class PointMass(ControlModel):
         return k1 * (v_des * e - x[2:4])
 
     def speed(self, x):
-        return float(self._e @ x[2:4])
+        return dot(self._e, x[2:4])
 
     def reference_points(self, X):
         return X[:, :2].copy()
@@ -75,7 +76,7 @@ class PointMass(ControlModel):
         return X[:, 2:4].copy()
 
     def speeds(self, X):
-        return X[:, 2:4] @ self._e
+        return matvec(X[:, 2:4], self._e)
 
     def brake_input(self, x, dt):
         return self.clip(-x[2:4] / dt)

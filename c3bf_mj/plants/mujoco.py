@@ -31,7 +31,7 @@ from c3bf_mj.plants.drives import skid_factor_of  # noqa: F401  (re-exported)
 from c3bf_mj.plants.mismatch import apply_mismatch
 from c3bf_mj.plants.world import compose_world, obstacle_body_name
 from c3bf_mj.robots import OBSTACLE_BIT, RobotSpec
-from c3bf_mj.sums import norm
+from c3bf_mj.sums import matmul, norm
 
 #: clearance beyond this is reported as this (m): far obstacles cost no exact distance
 DIST_MAX = 20.0
@@ -263,6 +263,6 @@ def _horizontal_reach(m, g: int) -> float | None:
         return float(m.geom_size[g, 0])
     if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH:
         mesh = m.geom_dataid[g]
-        verts = m.mesh_vert[m.mesh_vertadr[mesh]:m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]] @ rot.T
+        verts = matmul(m.mesh_vert[m.mesh_vertadr[mesh]:m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]], rot.T)
         return float(np.hypot(verts[:, 0], verts[:, 1]).max())
     return None
