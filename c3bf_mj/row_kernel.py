@@ -43,7 +43,7 @@ def layer_args(layer) -> tuple | None:
     r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)`` is the float path of one tick:
     x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,),
     sensed (k,) bool. It writes h (k,), Lg h (k, 2), inside (k,) bool (and sensed), the row
-    offsets (k,), NaN where not sensed, and every row of the tick into rows (R, 7) (see ``_row``;
+    offsets (k,), NaN where not sensed, and every row of the tick into rows (7, R) (see ``_row``;
     the fixed rows' places left to the caller), and returns the verdict. Only the verdict is returned:
     boxing an array calls back into Python, where a signal's handler could raise inside the
     compiled code (a SystemError instead of the interruption)."""
@@ -225,9 +225,10 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows
 
 @njit(cache=True)
 def _row(rows, n, h, lf, lg0, lg1, gamma, inside, offset):
-    """Row n of ``rows`` (R, 7): h, lf, Lg h (2), gamma, inside (1.0 / 0.0), offset = lf + gamma h."""
-    rows[n, 0], rows[n, 1], rows[n, 2], rows[n, 3] = h, lf, lg0, lg1
-    rows[n, 4], rows[n, 5], rows[n, 6] = gamma, 1.0 if inside else 0.0, offset
+    """Row n of ``rows`` (7, R), one field per line: h, lf, Lg h (2), gamma, inside (1.0 / 0.0),
+    offset = lf + gamma h."""
+    rows[0, n], rows[1, n], rows[2, n], rows[3, n] = h, lf, lg0, lg1
+    rows[4, n], rows[5, n], rows[6, n] = gamma, 1.0 if inside else 0.0, offset
 
 
 @njit(cache=True)
@@ -266,5 +267,5 @@ def warm() -> None:
             obs = scn.obstacle_field().states(0.0)
             screen, args = layer._screen
             screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool),
-                   np.empty(1), np.empty((1, 2)), np.empty(1, dtype=bool), np.empty(1), np.empty((layer.qp.max_rows, 7)),
+                   np.empty(1), np.empty((1, 2)), np.empty(1, dtype=bool), np.empty(1), np.empty((7, layer.qp.max_rows)),
                    *args)

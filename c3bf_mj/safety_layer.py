@@ -178,7 +178,8 @@ class SafetyLayer:
             speed = self.speed_rows.rows(model, np.zeros(model.n), 0.0)  # its levels only
             self._head_levels = np.concatenate([speed.level, self.fixed.level]).astype(np.int8)
             self._fixed_block = np.array([(r[0], r[1], *r[2], r[3], float(r[4]), r[1] + r[3] * r[0])
-                                          for r in self.fixed_tuples], dtype=float).reshape(self.fixed.count, 7)
+                                          for r in self.fixed_tuples], dtype=float).reshape(self.fixed.count, 7).T
+            self._levels: dict[int, np.ndarray] = {}  # the rows' levels by the count of sensed obstacles
         self._cone_r = None  # the cone radii while they do not change (no margin policy)
         self._no_row = _frozen(np.full(k, np.nan))
         self._none = _frozen(np.zeros(k, dtype=bool))
@@ -291,7 +292,7 @@ class SafetyLayer:
         screen, args = self._screen
         k = obs.count
         h, lg, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k, dtype=bool), np.empty(k)
-        rows = np.empty((self.qp.max_rows, 7))
+        rows = np.empty((7, self.qp.max_rows))
         verdict = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd, obs.radius, sensed,
                          h, lg, inside, row_offset, rows, *args)
         lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
@@ -304,15 +305,16 @@ class SafetyLayer:
                             len(self._head_levels))
 
     def _kernel_rows(self, buf: np.ndarray, near: int) -> Rows:
-        """The tick's rows from the kernel's buffer (R, 7) (``row_kernel._row``), ``near`` obstacles sensed:
+        """The tick's rows from the kernel's buffer (7, R) (``row_kernel._row``), ``near`` obstacles sensed:
         those of ``Rows.from_scalar`` on the Python path, float for float."""
         head = self._head_levels.size
-        speed = head - self.fixed.count
-        buf[speed:head] = self._fixed_block
-        per = 2 if self.backup is not None else 1
-        n = head + per * near
-        h, lf, lg0, lg1, gamma, inside, offset = (np.ascontiguousarray(col) for col in buf[:n].T)
-        level = np.concatenate([self._head_levels, np.zeros(near, dtype=np.int8), np.ones(near * (per - 1), dtype=np.int8)])
+        buf[:, head - self.fixed.count:head] = self._fixed_block
+        level = self._levels.get(near)
+        if level is None:
+            per = 2 if self.backup is not None else 1
+            level = self._levels[near] = _frozen(np.concatenate([self._head_levels, np.zeros(near, dtype=np.int8),
+                                                                 np.ones(near * (per - 1), dtype=np.int8)]))
+        h, lf, lg0, lg1, gamma, inside, offset = buf[:, :level.size]
         out = Rows(h, lf, np.column_stack((lg0, lg1)), gamma, inside == 1.0, level)
         out.__dict__["offset"] = offset  # lf + gamma h, as ``Rows.offset`` computes it
         return out
