@@ -141,8 +141,9 @@ def _provenance(start: time.struct_time, cpu0: list[int] | None) -> str:
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                                 check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True,
-                               text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                ":!results/benchmarks.md"],  # its own output, rewritten by every run
+                               cwd=ROOT, capture_output=True, text=True, check=True).stdout.strip()
         commit += " with uncommitted changes" if dirty else ""
     except (OSError, subprocess.CalledProcessError):
         commit = "an unknown commit (no git)"
