@@ -7,7 +7,7 @@ read them from there. Filter ``none`` is a pass-through (u* = clip(u_ref)) that 
 what the C3BF would have seen.
 
 The rows come from the barriers' float paths (``scalar_terms``: plain floats, compiled in
-``row_kernel`` for the built-in ones), the same on every machine; when clip(u_ref) satisfies
+``row_kernel`` for the built-in ones), the same whatever BLAS the CPU gets; when clip(u_ref) satisfies
 every row by more than 1e-9 the QP is not solved. A barrier without a float path takes the
 array path (``value_and_gradient`` / ``rows_from``). Either way ``_decide`` solves the QP.
 """
@@ -251,8 +251,8 @@ class SafetyLayer:
         return r
 
     def _scalar(self, model, kin, obs, sensed, x_hat, u_ref, t) -> _Decision:
-        """The tick through the barriers' float paths: their rows in plain floats, the same on every
-        machine (the array path's ``@`` goes through BLAS, whose rounding differs by CPU). The
+        """The tick through the barriers' float paths: their rows in plain floats, the same whatever
+        BLAS the CPU gets (numpy's ``@`` goes through BLAS, whose rounding differs by CPU). The
         compiled ``row_kernel`` decides first where it applies; the QP sees these rows when a row
         binds or is tight at clip(u_ref)."""
         if self._screen is not None:
