@@ -4,9 +4,9 @@
 
 The scene is run 0 of a density spec (100 generated obstacles). Each sampled tick
 puts the robot at a random point of its nominal route at a random time (obstacle
-poses computed before the clock starts), and runs the run's own ``SafetyLayer`` on it
+poses computed before the clock starts), and runs the run's own ``SafetyLayer.tick`` on it
 (sensing, then its rows and QP: the compiled float path for the C3BF, the array path for the
-DPCBF), timed as the least of 3 runs: h for every obstacle (the trace's h), the rows of the
+DPCBF, and the tick's record), timed as the least of 3 runs: h for every obstacle (the trace's h), the rows of the
 sensed ones only (within ``filter.sensing_radius``), the braking backup's rows for the C3BF,
 the speed rows, and the QP with the scene's solver (exact2: the exact 2-input QP and slack
 stages). The evasion is off (not part of rows + QP). The QP is active on most ticks
@@ -67,17 +67,12 @@ def measure(scn, ticks: int, rng, qp_class=SafetyFilter, solver: str | None = No
         elapsed = np.inf
         for _ in range(repeat):  # the least of `repeat` runs of the same tick: the shared machine's preemptions left out
             t0 = time.perf_counter()
-            s = layer._sense(t, x)
-            if layer.scalar:
-                d = layer._scalar(model, s.kin, s.obs, s.sensed, x, u_ref, t)
-            else:
-                d = layer._array(model, s.obs, s.sensed, x, u_ref, t)
-            res, sensed = d.res, s.sensed
+            rec = layer.tick(t, x, x, u_ref)
             elapsed = min(elapsed, (time.perf_counter() - t0) * 1e6)
         if j >= 20:  # warm-up ticks (first solver set-ups) left out
             times.append(elapsed)
-            sensed_n.append(int(sensed.sum()))
-            status.append(res.status.label)
+            sensed_n.append(int(rec.sensed.sum()))
+            status.append(rec.status.label)
     times = np.array(times)
     return {"p50": float(np.percentile(times, 50)), "p99": float(np.percentile(times, 99)),
             "sensed_p50": float(np.median(sensed_n)), "sensed_max": int(max(sensed_n)),

@@ -26,13 +26,7 @@ import math
 
 import numpy as np
 
-
-def dot(a: np.ndarray, b: np.ndarray) -> float:
-    """a (k,) . b (k,) as ``c3bf_mj.sums.dot`` adds it (from index 0), compiled (``qp2_kernel.dot``)."""
-    from c3bf_mj.qp2_kernel import dot as compiled  # Numba loads with the first slack stage
-
-    return compiled(a, b)
-
+from c3bf_mj.sums import dot
 
 #: returned by :func:`hard_optimum` when the rows cannot all be met
 INFEASIBLE = "infeasible"

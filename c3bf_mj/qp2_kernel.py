@@ -119,19 +119,7 @@ def active_set(r0, r1, L, off, E, floor):
     return 2, u0, u1, 0, -1, -1, -1
 
 
-@_compile
-def dot(a, b):
-    """a (k,) . b (k,) added from index 0, one rounding each: ``sums.dot``'s floats, compiled."""
-    acc = 0.0
-    for j in range(a.size):
-        acc += a[j] * b[j]
-    return acc
-
-
 def warm() -> None:
     """Compile (or load from the cache) the kernel: one solve of a small QP."""
     box = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 1.0], [0.0, -1.0, 1.0]])
     active_set(1.0, 1.0, np.array([[-1.0, 0.0]]), np.array([0.5]), box, -1e-9)
-    lg = np.ones((2, 2))
-    for a in (np.ones(2), lg[:, 0]):  # the residuals and the columns of the rows' lg
-        dot(a, a)

@@ -21,9 +21,9 @@ import numpy as np
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.errors import ModelError
 from c3bf_mj.geometry import circle_polygon, rectangle
+from c3bf_mj.sums import matmul, matvec
 from c3bf_mj.vehicles import VEHICLES, Vehicle, vehicle_of
 from c3bf_mj.vehicles.mjcf import KIND_TEXT, declared_kind, numeric, object_id
-from c3bf_mj.sums import matmul, matvec
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 #: robot name -> declared vehicle kind (the shipped robots: every models/<name>/robot.xml)

@@ -4,9 +4,9 @@ On most ticks clip(u_ref) satisfies every row by more than 1e-9 and the QP does 
 layer then needs each obstacle's barrier value h, its Lg h, the inside flag and the row's
 offset, and the verdict that every row holds; on the other ticks, every row for the QP.
 ``screen`` computes these for the C3BF (with or without the braking backup) and the
-speed-limit and coupling rows, on the three built-in control models. It runs the plain-float functions the Python scalar path runs (each model's
-``kinematics_floats``, ``collision_cone.cone_terms`` and ``closing_speed_terms``,
-``braking.braking_terms``) and does the rest of ``SafetyLayer._scalar``'s arithmetic in the
+speed-limit and coupling rows, on the three built-in control models. It runs the plain-float
+functions the Python scalar path runs (each model's ``kinematics_floats``,
+``collision_cone.cone_terms`` and ``closing_speed_terms``, ``braking.braking_terms``) and does the rest of ``SafetyLayer._scalar``'s arithmetic in the
 same order, so it gives the same numbers (``tests/test_fast_paths.py`` checks it against the
 Python path, float for float). Any other barrier or model keeps the Python path.
 """
@@ -40,7 +40,7 @@ _pm_kin = _compile(point_mass.kinematics_floats)
 def layer_args(layer) -> tuple | None:
     """(screen, its run-constant arguments) for a ``SafetyLayer``, or None when its model, obstacle
     barrier or backup is not one the kernel computes (then the Python path runs). ``screen(x, r0,
-    r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, *args)`` is the float path of one tick:
+    r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)`` is the float path of one tick:
     x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,),
     sensed (k,) bool. It writes h (k,), Lg h (k, 2), inside (k,) bool (and sensed), the row
     offsets (k,), NaN where not sensed, and every row of the tick into rows (7, R) (see ``_row``;

@@ -175,10 +175,10 @@ class SafetyLayer:
             from c3bf_mj import row_kernel as _row_kernel  # Numba loads with the first run, not with the CLI
 
             self._screen = _row_kernel.layer_args(self)
-            speed = self.speed_rows.rows(model, np.zeros(model.n), 0.0)  # its levels only
-            self._head_levels = np.concatenate([speed.level, self.fixed.level]).astype(np.int8)
-            self._fixed_block = np.array([(r[0], r[1], *r[2], r[3], float(r[4]), r[1] + r[3] * r[0])
-                                          for r in self.fixed_tuples], dtype=float).reshape(self.fixed.count, 7).T
+            fx = self.fixed  # the levels of the speed rows (an upper and a lower per limit), then the fixed rows'
+            self._head_levels = np.concatenate([np.full(2 * self.speed_rows.index.size, self.speed_rows.level,
+                                                        dtype=np.int8), fx.level])
+            self._fixed_block = np.vstack([fx.h, fx.lf, fx.lg.T, fx.gamma, fx.inside, fx.offset])  # as ``_row``
             self._levels: dict[int, np.ndarray] = {}  # the rows' levels by the count of sensed obstacles
         self._cone_r = None  # the cone radii while they do not change (no margin policy)
         self._no_row = _frozen(np.full(k, np.nan))

@@ -180,7 +180,8 @@ def test_every_filter_size_takes_the_exact_slack_stages():
     big = SafetyFilter(lo, hi, 17, solver="exact2").solve(np.zeros(2), rows)
     piqp_ref = SafetyFilter(lo, hi, 16, solver="piqp").solve(np.zeros(2), rows)
     assert small.status == big.status == piqp_ref.status == Status.SLACK
-    assert np.array_equal(small.u, big.u) and np.max(np.abs(small.u - 1.0)) <= 1e-9
+    assert np.array_equal(small.u, big.u) and small.slack == big.slack  # PIQP's stage gives another slack
+    assert np.max(np.abs(small.u - 1.0)) <= 1e-9
     assert np.max(np.abs(small.u - piqp_ref.u)) <= 1e-6
 
 
@@ -280,15 +281,3 @@ def test_the_compiled_active_set_gives_the_floats_of_its_python_source():
     assert res.status == Status.SOLVED and res.u.tolist() == [0.5, 0.5]  # u0 <= 0.5, through the array path
     assert len(qp2_kernel.active_set.signatures) == 1
 
-
-def test_the_compiled_dot_gives_the_floats_of_the_plain_sum():
-    """``qp2.dot`` (compiled) adds the products as ``sums.dot`` does, on contiguous and strided arrays."""
-    from c3bf_mj import qp2
-    from c3bf_mj.sums import dot
-
-    rng = np.random.default_rng(5)
-    for k in (0, 1, 2, 7, 40, 200):
-        for _ in range(200):
-            a, b = rng.normal(size=(k, 2)) * 10.0 ** rng.uniform(-3, 3, (k, 1)), rng.normal(size=(k, 2))
-            assert qp2.dot(a[:, 0], b[:, 1]) == dot(a[:, 0], b[:, 1])
-            assert qp2.dot(a[:, 0].copy(), a[:, 0].copy()) == dot(a[:, 0], a[:, 0])
