@@ -10,8 +10,8 @@
 - ``solver="exact2"`` (two inputs only): :func:`~c3bf_mj.qp2.hard_optimum`, a dual
   active-set method in floats, with a Farkas certificate when the rows conflict; the
   slack stages, and the hard QPs around them, are exact as well
-  (:func:`~c3bf_mj.qp2.soft_optimum`). Wherever the exact method does not settle, PIQP
-  decides as above.
+  (:func:`~c3bf_mj.qp2.soft_optimum`), and with policy ``slack`` an active tick runs compiled
+  whole (``qp2_kernel.relaxed``). Wherever the exact method does not settle, PIQP decides as above.
 - When the rows and bounds conflict the policy ``slack`` solves
   ``min |u - u_ref|^2 + w |s|^2, lg u + b + s >= 0, s >= 0`` level by level and
   reports max(s); ``brake`` returns the caller's braking input instead.
@@ -28,11 +28,13 @@ import piqp
 
 from c3bf_mj.barriers import Rows
 from c3bf_mj.errors import StateError
-from c3bf_mj.qp2 import INFEASIBLE, box_constraints, hard_optimum, soft_optimum
+from c3bf_mj.qp2 import INFEASIBLE, box_constraints, box_rows, hard_optimum, soft_optimum
 from c3bf_mj.qp_polish import polish
 from c3bf_mj.status import Status
 
 INFEASIBLE_POLICIES = ("slack", "brake")
+#: exact2's active ticks through the compiled ``qp2_kernel.relaxed`` (False: the Python steps; tests)
+COMPILED = True
 SOLVERS = ("piqp", "exact2")
 
 
@@ -224,7 +226,21 @@ class SafetyFilter:
 
     def _solve_active(self, t0: float, u_ref: np.ndarray, rows: Rows, u_brake, u0: np.ndarray,
                       infeasible: bool = False) -> FilterResult:
-        """The QP when clip(u_ref) = u0 violates a row; ``infeasible``: the rows are known to conflict."""
+        """The QP when clip(u_ref) = u0 violates a row; ``infeasible``: the rows are known to conflict.
+        exact2 with the slack policy: compiled whole (``qp2_kernel.relaxed``, the same floats as the
+        steps below), which decide only where it leaves the answer to PIQP."""
+        if self.exact and self._slack and COMPILED:
+            from c3bf_mj import qp2_kernel  # Numba loads with the first active tick
+
+            code, v0, v1, slack = qp2_kernel.relaxed(
+                float(u_ref[0]), float(u_ref[1]), np.ascontiguousarray(rows.lg, dtype=float), _floats(rows.lf),
+                _floats(rows.gamma), _floats(rows.h), _floats(rows.offset),
+                np.ascontiguousarray(rows.level, dtype=np.int8), box_rows(*self._box[0], *self._box[1]),
+                self.slack_weight, infeasible, 2.0)
+            if code == qp2_kernel.SOLVED:
+                return FilterResult(np.array((v0, v1)), True, Status.SOLVED, 0.0, _us(t0))
+            if code == qp2_kernel.SLACK:
+                return FilterResult(np.array((v0, v1)), True, Status.SLACK, slack, _us(t0))
         u = None if infeasible else self._solve_hard(u_ref, rows)
         if u is not None:
             return FilterResult(u, True, Status.SOLVED, 0.0, _us(t0))
@@ -332,6 +348,10 @@ class SafetyFilter:
         cons = [(tuple(a), b) for a, b in zip(rows.lg.tolist(), rows.offset.tolist())] + self._box_cons
         duals = result.z_l[:k].tolist() + result.z_bl[: self.m].tolist() + result.z_bu[: self.m].tolist()
         return polish(u_ref, result.x[: self.m], cons, duals, self.u_min, self.u_max)
+
+
+def _floats(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=float)
 
 
 def _us(t0: float) -> float:

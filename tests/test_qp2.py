@@ -281,3 +281,105 @@ def test_the_compiled_active_set_gives_the_floats_of_its_python_source():
     assert res.status == Status.SOLVED and res.u.tolist() == [0.5, 0.5]  # u0 <= 0.5, through the array path
     assert len(qp2_kernel.active_set.signatures) == 1
 
+
+
+def test_the_compiled_hypot_is_cpythons_math_hypot():
+    """``qp2_kernel.hypot`` gives ``math.hypot``'s bits (CPython's own algorithm, not the C library's
+    ``hypot`` that Numba and numpy call) across magnitudes, subnormals, zeros, infinities and NaN."""
+    import math
+
+    from c3bf_mj.qp2_kernel import hypot
+
+    rng = np.random.default_rng(21)
+    a = rng.normal(size=60000) * 10.0 ** rng.uniform(-320, 300, 60000)
+    b = np.where(rng.random(60000) < 0.5, rng.normal(size=60000), rng.normal(size=60000) * 10.0 ** rng.uniform(-320, 300, 60000))
+    special = [0.0, -0.0, 5e-324, 1e-310, 1.0, 3.0, 1e308, math.inf, -math.inf, math.nan]
+    pairs = list(zip(a.tolist(), b.tolist())) + [(x, y) for x in special for y in special]
+    libm = sum(float(np.hypot(x, y)) != math.hypot(x, y) for x, y in pairs[:60000])
+    assert libm > 0  # the C library's hypot does differ: the check can fail
+    for x, y in pairs:
+        want, got = math.hypot(x, y), hypot(x, y)
+        assert got.hex() == want.hex() or (math.isnan(got) and math.isnan(want)), (x, y, got, want)
+
+
+def _relaxed_instances(seed: int, count: int) -> list[tuple]:
+    """Arguments of ``qp2_kernel.relaxed``: rows on one to three levels that mostly conflict with
+    the box and each other (so the slack stages run), some duplicated, parallel or zero, a bound at 0."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        lo = rng.uniform(-3.0, 1.0, 2)
+        hi = lo + rng.uniform(0.2, 4.0, 2)
+        if i % 5 == 0:
+            lo[0] = min(0.0, hi[0] - 0.1)
+        k = int(rng.integers(1, 30))
+        lg = rng.normal(size=(k, 2)) * 10.0 ** rng.uniform(-1.0, 1.0, (k, 1))
+        lf = -lg @ rng.uniform(lo - 1.0, hi + 1.0) + rng.normal(0.0, 0.5, k)
+        if i % 4 == 1:
+            lg, lf = np.vstack([lg, lg[:1], 2.0 * lg[:1]]), np.concatenate([lf, lf[:1], 2.0 * lf[:1]])
+        if i % 7 == 2:
+            lg[0] = 0.0
+        n = lf.size
+        h, gamma = rng.normal(size=n), rng.uniform(0.0, 3.0, n)
+        level = rng.integers(0, 1 + i % 3, n).astype(np.int8)
+        E = np.array(box_constraints(((lo[0], hi[0]), (lo[1], hi[1]))))
+        r = rng.uniform(lo - 3.0, hi + 3.0)
+        out.append((float(r[0]), float(r[1]), np.ascontiguousarray(lg), lf, gamma, h, lf + gamma * h, level, E,
+                    W, bool(i % 6 == 5), 2.0))
+    return out
+
+
+def test_the_compiled_slack_path_gives_the_floats_of_its_python_source():
+    """``qp2_kernel.relaxed`` (the hard QP, the slack stages level by level, ``soft_optimum`` with
+    its line search) compiled and interpreted (NUMBA_DISABLE_JIT, another process): the same
+    outcome, u and slack bit for bit on 600 instances, most of them relaxed. A power written
+    ``math.pow(x, 2.0)`` (which LLVM turns into x * x, not CPython's pow) fails it."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from c3bf_mj import qp2_kernel
+
+    script = ("import sys; sys.path.insert(0, 'tests'); from test_qp2 import _relaxed_instances, _values, _hex; "
+              "from c3bf_mj.qp2_kernel import relaxed\n"
+              "for args in _relaxed_instances(8, 600): print(_hex(relaxed(*args)))\n"
+              "print(_hex(_values()))")
+    python = subprocess.run([sys.executable, "-c", script], env={**os.environ, "NUMBA_DISABLE_JIT": "1"},
+                            cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True,
+                            check=True).stdout.splitlines()
+    compiled = [qp2_kernel.relaxed(*args) for args in _relaxed_instances(8, 600)]
+    codes = [int(c[0]) for c in compiled]
+    assert codes.count(qp2_kernel.SLACK) > 300 and qp2_kernel.SOLVED in codes
+    assert [_hex(c) for c in compiled] + [_hex(_values())] == python
+
+
+def _values() -> list[float]:
+    """``qp2_kernel._value`` (F, whose squares are CPython's ``pow``) at 20000 random points."""
+    from c3bf_mj.qp2_kernel import _value
+
+    rng = np.random.default_rng(10)
+    S = rng.normal(size=(3, 4))
+    return [_value(*map(float, rng.normal(size=2) * 10.0 ** rng.uniform(-3, 3)), S[0], S[1], S[2], W,
+                   *map(float, rng.normal(size=2) * 10.0 ** rng.uniform(-3, 3)), 2.0) for _ in range(20000)]
+
+
+def test_exact2s_compiled_active_tick_equals_its_python_steps(monkeypatch):
+    """The filter with exact2 gives the same status, u and slack, bit for bit, through the compiled
+    ``qp2_kernel.relaxed`` as through ``SafetyFilter``'s Python steps (``_solve_hard``, ``_relax``,
+    ``_soft_stage``), on 1500 instances, for policy slack; brake keeps the Python steps."""
+    import c3bf_mj.safety_filter as sf
+
+    seen = set()
+    for args in _relaxed_instances(9, 1500):
+        r0, r1, lg, lf, gamma, h, _, level, E, _, _, _ = args
+        lo, hi = np.array([-E[0, 2], -E[1, 2]]), np.array([E[2, 2], E[3, 2]])
+        rows = Rows(h, lf, lg, gamma, np.zeros(h.size, dtype=bool), level)
+        got = []
+        for compiled in (True, False):
+            monkeypatch.setattr(sf, "COMPILED", compiled)
+            got.append(SafetyFilter(lo, hi, 64, solver="exact2").solve(np.array([r0, r1]), rows))
+        a, b = got
+        seen.add(b.status)
+        assert (a.status, a.active, a.slack) == (b.status, b.active, b.slack) and a.u.tobytes() == b.u.tobytes(), (a, b)
+    assert {Status.SLACK, Status.SOLVED, Status.INACTIVE} <= seen
