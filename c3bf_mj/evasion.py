@@ -187,11 +187,13 @@ class Evasion:
         ])
 
     def _step(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """One control period of u from x on the control model, speed limits applied."""
-        x = self.model.step(np.array(x, dtype=float), u, self.dt)
+        """One control period of u from x on the control model, speed limits applied (in floats:
+        ``step_scalar`` gives ``step``'s numbers)."""
+        x = list(self.model.step_scalar(tuple(np.asarray(x, dtype=float).tolist()),
+                                        tuple(np.asarray(u, dtype=float).tolist()), self.dt))
         for idx, (lo, hi) in self.limits.items():
             x[idx] = min(max(x[idx], lo), hi)
-        return x
+        return np.array(x)
 
     def _keep_turning(self, x_hat):
         if self.side is not None:

@@ -15,6 +15,8 @@ extrapolated at constant velocity).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from c3bf_mj.dynamics import ControlModel
@@ -83,6 +85,9 @@ def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, cen
     ``radii`` (k,) m centred at ``centres`` (T, k, 2)."""
     fp = spec.footprint
     lo, hi = fp.vertices.min(axis=0), fp.vertices.max(axis=0)
+    if X.shape[0] == 1 and centres.shape[1] <= 16:  # one state: the same operations in floats
+        return np.array([_clearances_at(model.pose(X[0]), centres[0].tolist(), radii.tolist(), lo.tolist(),
+                                        hi.tolist(), float(fp.radius))])
     poses = np.stack(model.poses(X), axis=1)  # = model.pose of each row
     c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
     rel = centres - poses[:, None, :2]
@@ -90,6 +95,24 @@ def footprint_clearance(spec: RobotSpec, model: ControlModel, X: np.ndarray, cen
     out = np.linalg.norm(cb - np.clip(cb, lo, hi), axis=-1)
     depth = np.minimum(cb - lo, hi - cb).min(axis=-1)
     return np.where(out > 0.0, out, -depth) - radii[None, :] - fp.radius
+
+
+def _clearances_at(pose, centres, radii, lo, hi, fr) -> list[float]:
+    """``footprint_clearance``'s row for one pose (x, y, theta): the footprint's box [lo, hi] (2 + 2)
+    and disc radius fr m to circles at ``centres`` (k of (x, y)) of ``radii`` (k,), float for float."""
+    px, py, th = pose
+    c, s = math.cos(th), math.sin(th)
+    (l0, l1), (h0, h1) = lo, hi
+    out = []
+    for (cx, cy), r in zip(centres, radii):
+        rx, ry = cx - px, cy - py
+        b0, b1 = c * rx + s * ry, -s * rx + c * ry
+        d0 = b0 - (l0 if not b0 > l0 else (b0 if b0 < h0 else h0))  # b - clip(b, lo, hi)
+        d1 = b1 - (l1 if not b1 > l1 else (b1 if b1 < h1 else h1))
+        gap = math.sqrt(d0 * d0 + d1 * d1)
+        depth = min(min(b0 - l0, h0 - b0), min(b1 - l1, h1 - b1))
+        out.append((gap if gap > 0.0 else -depth) - r - fr)
+    return out
 
 
 def stays_clear(spec: RobotSpec, model: ControlModel, field: ObstacleField, name: str, x: np.ndarray, t: float,

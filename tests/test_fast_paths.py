@@ -241,6 +241,26 @@ def test_rk4_in_floats_is_bit_identical(robot):
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
+def test_the_footprint_clearance_of_one_state_in_floats_is_bit_identical(robot):
+    """``manoeuvres.footprint_clearance`` of one state (the guard's first check) takes floats; the
+    same numbers as its array path (two copies of the state), obstacles on the footprint included."""
+    from c3bf_mj.manoeuvres import footprint_clearance
+
+    spec = load_robot(robot)
+    model = spec.control_model(heading=0.3)
+    rng = np.random.default_rng(8)
+    for _ in range(400):
+        k = int(rng.integers(1, 8))
+        x = random_state(model, rng)[None]
+        centres = rng.normal(size=(1, k, 2)) * 1.5 + x[0, :2]
+        centres[0, 0] = x[0, :2] if rng.random() < 0.2 else centres[0, 0]  # inside the footprint
+        radii = rng.uniform(0.05, 0.8, k)
+        one = footprint_clearance(spec, model, x, centres, radii)
+        two = footprint_clearance(spec, model, np.vstack([x, x]), np.concatenate([centres, centres]), radii)
+        assert one.tobytes() == two[:1].tobytes()
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
 def test_closed_form_clearance_equals_polygon_distance(robot):
     fp = load_robot(robot).footprint
     rng = np.random.default_rng(5)
