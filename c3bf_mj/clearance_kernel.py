@@ -1,4 +1,5 @@
-"""The kinematic plant's clearance compiled with Numba: the closed forms of ``geometry``, the same floats.
+"""The plants' clearances compiled with Numba: the kinematic plant's closed forms of ``geometry`` (the
+same floats), and the MuJoCo plant's bounds that decide which geom pairs it measures.
 
 ``box_clearances`` gives, for a box or disc footprint, the signed distance to each obstacle the
 closed forms decide: a circle from a box footprint (``box_point_distance``), an ellipse's polygon
@@ -53,6 +54,31 @@ def box_clearances(out, box, fr, centres, yaws, circle, radius, c1, c2, vertices
                 out[i] = gap - fr
         missing += int(out[i] != out[i])
     return missing
+
+
+@njit(cache=True)
+def pair_bounds(xpos, pairs, reach, starts, low, order):
+    """Lower bounds ``low`` (P,) m (written) on the distance of each robot-obstacle geom pair: ``pairs``
+    (P, 2) geom ids at positions ``xpos`` (ngeom, 3) m, ``reach`` (P, 2) m their bounding spheres' summed
+    radii and the robot geom's radius plus the obstacle geom's horizontal reach about its upright axis
+    (NaN: none), the larger of the two bounds. ``order`` (P,) (written): within each obstacle's pairs
+    ``starts[j]:starts[j + 1]``, the pairs by increasing bound (ties in pair order). Returns 0 (only a
+    scalar: see ``box_clearances``)."""
+    for p in range(pairs.shape[0]):
+        r, o = pairs[p, 0], pairs[p, 1]
+        dx, dy, dz = xpos[r, 0] - xpos[o, 0], xpos[r, 1] - xpos[o, 1], xpos[r, 2] - xpos[o, 2]
+        bound = math.sqrt(dx * dx + dy * dy + dz * dz) - reach[p, 0]
+        if reach[p, 1] == reach[p, 1]:
+            bound = max(bound, math.sqrt(dx * dx + dy * dy) - reach[p, 1])
+        low[p] = bound
+    for j in range(starts.size - 1):
+        for i in range(starts[j], starts[j + 1]):  # insertion sort: a few pairs per obstacle
+            order[i] = i
+            k = i
+            while k > starts[j] and low[order[k]] < low[order[k - 1]]:
+                order[k], order[k - 1] = order[k - 1], order[k]
+                k -= 1
+    return 0
 
 
 def warm() -> None:

@@ -40,6 +40,7 @@ DIST_MAX = 20.0
 CONTACT_WATCH = 0.05
 #: bounding-sphere distances within this (m) of the best pair are computed exactly
 SPHERE_SLACK = 1e-3
+_pair_bounds = None  # clearance_kernel.pair_bounds, once loaded
 
 
 class MujocoPlant(Plant):
@@ -92,12 +93,16 @@ class MujocoPlant(Plant):
         # bounding spheres for the clearance: pairs whose spheres are farther apart than the
         # best distance found so far cannot be nearer (MuJoCo's own broad phase uses the same bound);
         # an obstacle geom (its mocap body only yaws) bounds tighter by the horizontal distance to
-        # the vertical line through it less its horizontal reach (None: no such bound)
+        # the vertical line through it less its horizontal reach (NaN: no such bound)
         rb = m.geom_rbound
-        self._pair_lists = [[(int(r), int(o), float(rb[r] + rb[o]),
-                              None if _horizontal_reach(m, o) is None else float(rb[r] + _horizontal_reach(m, o)))
-                             for r in self.robot_geoms for o in geoms]
-                            for geoms in self.obstacle_geoms]
+        pairs = [(int(r), int(o)) for geoms in self.obstacle_geoms for r in self.robot_geoms for o in geoms]
+        horizontal = {int(o): _horizontal_reach(m, o) for geoms in self.obstacle_geoms for o in geoms}
+        self._pair_geoms = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+        self._pair_reach = np.array([(rb[r] + rb[o], np.nan if horizontal[o] is None else rb[r] + horizontal[o])
+                                     for r, o in pairs], dtype=float).reshape(-1, 2)
+        self._pair_starts = np.cumsum([0] + [len(self.robot_geoms) * len(g) for g in self.obstacle_geoms], dtype=np.int64)
+        self._pair_low, self._pair_order = np.empty(len(pairs)), np.empty(len(pairs), dtype=np.int64)
+        self._pair_list = pairs
         self._check_steps = True
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
                        for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro")}
@@ -169,24 +174,22 @@ class MujocoPlant(Plant):
 
     def _clearance(self) -> np.ndarray:
         """min over robot geom x obstacle geom pairs of ``mj_geomDistance`` (k,) m; pairs whose
-        lower bound (bounding spheres; an upright cylinder's axis) exceeds the best distance so far
-        are skipped."""
-        mj, m, d, fromto, dist, hypot = self.mj, self.m, self.d, self._fromto, math.dist, math.hypot
-        xp = d.geom_xpos.tolist()
+        lower bound (bounding spheres; an upright cylinder's axis: ``clearance_kernel.pair_bounds``)
+        exceeds the best distance so far by SPHERE_SLACK are skipped, which leaves the minimum as it is."""
+        global _pair_bounds
+        if _pair_bounds is None:  # Numba loads with the first run, not with the CLI
+            from c3bf_mj.clearance_kernel import pair_bounds as _pair_bounds
+        _pair_bounds(self.d.geom_xpos, self._pair_geoms, self._pair_reach, self._pair_starts, self._pair_low,
+                     self._pair_order)
+        mj, m, d, fromto, pairs = self.mj, self.m, self.d, self._fromto, self._pair_list
+        low, order, starts = self._pair_low.tolist(), self._pair_order.tolist(), self._pair_starts.tolist()
         out = []
-        for pairs in self._pair_lists:
-            bounds = []
-            for r, o, rr, rh in pairs:
-                a, b = xp[r], xp[o]
-                low = dist(a, b) - rr
-                if rh is not None:
-                    low = max(low, hypot(a[0] - b[0], a[1] - b[1]) - rh)
-                bounds.append((low, r, o))
-            bounds.sort()
+        for j in range(len(starts) - 1):
             best = DIST_MAX
-            for low, r, o in bounds:
-                if low > best + SPHERE_SLACK:
+            for p in order[starts[j]:starts[j + 1]]:
+                if low[p] > best + SPHERE_SLACK:
                     break
+                r, o = pairs[p]
                 best = min(best, mj.mj_geomDistance(m, d, r, o, DIST_MAX, fromto))
             out.append(best)
         return np.array(out)
