@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 
 class CubicPath:
@@ -13,6 +12,8 @@ class CubicPath:
     """
 
     def __init__(self, points, ds: float = 0.01):
+        from scipy.interpolate import CubicSpline  # 0.4 s to import: only where a path is followed
+
         pts = np.asarray(points, dtype=float)
         chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
         spline = CubicSpline(chord, pts, axis=0, bc_type="natural")
