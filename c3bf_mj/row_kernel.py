@@ -24,11 +24,13 @@ from c3bf_mj.barriers.braking import BrakingBackup, braking_column, braking_term
 from c3bf_mj.barriers.collision_cone import CollisionCone, closing_speed_terms, cone_lg, cone_terms
 from c3bf_mj.dynamics import bicycle, point_mass, unicycle
 from c3bf_mj.kernel_cache import drop_stale_cache
+from c3bf_mj import qp2_kernel
 from c3bf_mj.manoeuvre_kernel import _BICYCLE, _KINDS, _POINT_MASS, _UNICYCLE
+from c3bf_mj.qp2_kernel import hypot
 
 HOLDS, VIOLATED, UNDECIDED, UNFILTERED = 1, 0, -1, 2  # screen's verdicts
 
-drop_stale_cache("row_kernel", (braking, collision_cone, bicycle, point_mass, unicycle, sys.modules[__name__]))
+drop_stale_cache("row_kernel", (braking, collision_cone, bicycle, point_mass, unicycle, qp2_kernel, sys.modules[__name__]))
 _compile = njit(cache=True)
 _cone, _cone_lg, _closing = _compile(cone_terms), _compile(cone_lg), _compile(closing_speed_terms)
 _braking, _braking_column = _compile(braking_terms), _compile(braking_column)
@@ -40,9 +42,9 @@ _pm_kin = _compile(point_mass.kinematics_floats)
 def layer_args(layer) -> tuple | None:
     """(screen, its run-constant arguments) for a ``SafetyLayer``, or None when its model, obstacle
     barrier or backup is not one the kernel computes (then the Python path runs). ``screen(x, r0,
-    r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)`` is the float path of one tick:
+    r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)`` is the float path of one tick:
     x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,),
-    sensed (k,) bool. It writes h (k,), Lg h (k, 2), inside (k,) bool (and sensed), the row
+    sensed (k,) bool. It writes h (k,), Lg h (k, 2), its norm (k,), inside (k,) bool (and sensed), the row
     offsets (k,), NaN where not sensed, and every row of the tick into rows (7, R) (see ``_row``;
     the fixed rows' places left to the caller), and returns the verdict. Only the verdict is returned:
     boxing an array calls back into Python, where a signal's handler could raise inside the
@@ -75,18 +77,18 @@ def layer_args(layer) -> tuple | None:
 
 # one entry per model, so that a run compiles (or loads) only its own model's kernel
 @njit(cache=True)
-def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, l, *args):
-    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)
+def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, l, *args):
+    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)
 
 
 @njit(cache=True)
-def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, l_r, *args):
-    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)
+def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, l_r, *args):
+    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)
 
 
 @njit(cache=True)
-def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, heading, *args):
-    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, *args)
+def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, heading, *args):
+    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)
 
 
 _ENTRIES = {_UNICYCLE: _screen_unicycle, _BICYCLE: _screen_bicycle, _POINT_MASS: _screen_point_mass}
@@ -102,7 +104,7 @@ def _dot(a, b):
 
 
 @njit(cache=True)
-def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows, box, cone_p, brake_inside, backup_on,
+def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, box, cone_p, brake_inside, backup_on,
             backup_p, ti, wi, speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg, fixed_b, filtered):
     p, Jp, v, Jv, vt, Jvt, f, g, pose = kin
     px, py = p
@@ -124,6 +126,7 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, inside, offset, rows
         h[i], lf[i], cone_in[i], offset[i] = hi, lfi, ins, np.nan
         lg[i, 0] = _cone_lg(dp0, dp1, dv0, dv1, a0, b0, c0, d0)
         lg[i, 1] = _cone_lg(dp0, dp1, dv0, dv1, a1, b1, c1, d1)
+        lgn[i] = hypot(lg[i, 0], lg[i, 1])  # |Lg h|, CPython's math.hypot
         inside[i] = ins and sensed[i]
     if not filtered:
         return UNFILTERED
@@ -267,5 +270,6 @@ def warm() -> None:
             obs = scn.obstacle_field().states(0.0)
             screen, args = layer._screen
             screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool),
-                   np.empty(1), np.empty((1, 2)), np.empty(1, dtype=bool), np.empty(1), np.empty((7, layer.qp.max_rows)),
+                   np.empty(1), np.empty((1, 2)), np.empty(1), np.empty(1, dtype=bool), np.empty(1),
+                   np.empty((7, layer.qp.max_rows)),
                    *args)

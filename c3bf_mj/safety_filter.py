@@ -179,7 +179,7 @@ class SafetyFilter:
             else:  # a row tight at clip(u_ref), or a non-finite input: decide with arrays
                 return self._solve(t0, u_ref, rows, u_brake)
             known = False
-            if self.exact:
+            if self.exact and not (self._slack and COMPILED):  # (compiled: the hard QP is relaxed's first step)
                 u = hard_optimum(r0, r1, rows.lg, rows.offset, self._box)
                 if u is INFEASIBLE:
                     known = self.exact

@@ -291,11 +291,10 @@ class SafetyLayer:
         """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers."""
         screen, args = self._screen
         k = obs.count
-        h, lg, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k, dtype=bool), np.empty(k)
+        h, lg, lg_norm, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k), np.empty(k, dtype=bool), np.empty(k)
         rows = np.empty((7, self.qp.max_rows))
         verdict = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd, obs.radius, sensed,
-                         h, lg, inside, row_offset, rows, *args)
-        lg_norm = np.array([math.hypot(a, b) for a, b in lg.tolist()])  # CPython's hypot, as ``_scalar``
+                         h, lg, lg_norm, inside, row_offset, rows, *args)  # lg_norm: CPython's hypot, as ``_scalar``
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
         if verdict == _row_kernel.HOLDS:
