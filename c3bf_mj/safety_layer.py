@@ -353,7 +353,7 @@ class SafetyLayer:
     def _decide(self, model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, stacked: Rows, start: int) -> _Decision:
         """The QP on ``stacked``: the speed rows, the fixed rows, then from ``start`` one barrier row per
         sensed obstacle (and after them the backup's); h, lg_norm, inside (k,) per obstacle."""
-        res = self.qp.solve(u_ref, stacked, model.brake_input(x_hat, self.dt))
+        res = self.qp.solve(u_ref, stacked, lambda: model.brake_input(x_hat, self.dt))  # only if the policy brakes
         near = int(np.count_nonzero(sensed)) if obs.count else 0
         slack = stacked.slack_at(res.u) if near or res.active else None  # each row's residual at u (k,)
         limits_hold = True
