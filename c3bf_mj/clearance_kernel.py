@@ -82,10 +82,12 @@ def pair_bounds(xpos, pairs, reach, starts, low, order):
 
 
 def warm() -> None:
-    """Compile (or load from the cache) the kernel for read-only states, as ``ObstacleField.states``
-    gives them."""
+    """Compile (or load from the cache) the kernels: ``box_clearances`` for read-only states, as
+    ``ObstacleField.states`` gives them, and ``pair_bounds``."""
     c, yaw = np.zeros((1, 2)), np.zeros(1)
     for a in (c, yaw):
         a.setflags(write=False)
     box_clearances(np.empty(1), (0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0), 0.0, c, yaw, np.ones(1, dtype=bool), np.ones(1),
                    np.zeros(1), np.zeros(1), np.zeros((1, 1, 2)), np.ones(1, dtype=np.int64))
+    pair_bounds(np.zeros((2, 3)), np.array([[0, 1]], dtype=np.int64), np.ones((1, 2)), np.array([0, 1], dtype=np.int64),
+                np.empty(1), np.empty(1, dtype=np.int64))

@@ -512,6 +512,18 @@ def _soft_stage(r0, r1, L, B, soft, E, w, p0, p1, two, shift, idx, margin):
     return True, u0, u1
 
 def warm() -> None:
-    """Compile (or load from the cache) the kernel: one solve of a small QP."""
-    box = np.array([[1.0, 0.0, 1.0], [0.0, 1.0, 1.0], [-1.0, 0.0, 1.0], [0.0, -1.0, 1.0]])
-    active_set(1.0, 1.0, np.array([[-1.0, 0.0]]), np.array([0.5]), box, -1e-9)
+    """Compile (or load from the cache) the kernels: a small QP through each entry point, as
+    ``qp2`` and ``SafetyFilter`` call them."""
+    from c3bf_mj import qp2
+
+    box = ((-1.0, 1.0), (-1.0, 1.0))
+    E = qp2.box_rows(-1.0, 1.0, -1.0, 1.0)
+    active_set(1.0, 1.0, np.array([[-1.0, 0.0]]), np.array([0.5]), E, -1e-9)
+    qp2.hard_optimum(1.0, 1.0, [(-1.0, 0.0)], [0.5], box)
+    qp2.soft_optimum(1.0, 1.0, (np.array([-1.0]), np.array([0.0]), np.array([-2.0])),
+                     (np.zeros(0), np.zeros(0), np.zeros(0), box), 1e6, (0.0, 0.0), -1e-9)
+    lg = np.array([[-1.0, 0.0], [1.0, 0.0]])
+    lf = np.array([0.5, -2.0])
+    level = np.zeros(2, dtype=np.int8)
+    level.setflags(write=False)  # as SafetyFilter passes it
+    relaxed(1.0, 1.0, lg, lf, np.zeros(2), np.zeros(2), lf.copy(), level, E, 1e6, False, 2.0)

@@ -235,7 +235,7 @@ class SafetyFilter:
             code, v0, v1, slack = qp2_kernel.relaxed(
                 float(u_ref[0]), float(u_ref[1]), np.ascontiguousarray(rows.lg, dtype=float), _floats(rows.lf),
                 _floats(rows.gamma), _floats(rows.h), _floats(rows.offset),
-                np.ascontiguousarray(rows.level, dtype=np.int8), box_rows(*self._box[0], *self._box[1]),
+                _levels(rows.level), box_rows(*self._box[0], *self._box[1]),
                 self.slack_weight, infeasible, 2.0)
             if code == qp2_kernel.SOLVED:
                 return FilterResult(np.array((v0, v1)), True, Status.SOLVED, 0.0, _us(t0))
@@ -352,6 +352,13 @@ class SafetyFilter:
 
 def _floats(a: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float)
+
+
+def _levels(a: np.ndarray) -> np.ndarray:
+    """The rows' levels as a read-only int8 view, whichever the rows had: one compiled signature."""
+    out = np.ascontiguousarray(a, dtype=np.int8).view()
+    out.setflags(write=False)
+    return out
 
 
 def _us(t0: float) -> float:

@@ -322,6 +322,7 @@ def _relaxed_instances(seed: int, count: int) -> list[tuple]:
         n = lf.size
         h, gamma = rng.normal(size=n), rng.uniform(0.0, 3.0, n)
         level = rng.integers(0, 1 + i % 3, n).astype(np.int8)
+        level.setflags(write=False)  # as SafetyFilter passes the levels
         E = np.array(box_constraints(((lo[0], hi[0]), (lo[1], hi[1]))))
         r = rng.uniform(lo - 3.0, hi + 3.0)
         out.append((float(r[0]), float(r[1]), np.ascontiguousarray(lg), lf, gamma, h, lf + gamma * h, level, E,
@@ -370,9 +371,12 @@ def test_exact2s_compiled_active_tick_equals_its_python_steps(monkeypatch):
     ``_soft_stage``), on 1500 instances, for policy slack; brake keeps the Python steps."""
     import c3bf_mj.safety_filter as sf
 
+    from c3bf_mj import qp2_kernel
+
     seen = set()
-    for args in _relaxed_instances(9, 1500):
+    for i, args in enumerate(_relaxed_instances(9, 1500)):
         r0, r1, lg, lf, gamma, h, _, level, E, _, _, _ = args
+        level = level if i % 2 else level.copy()  # read-only, as the row kernel's rows have them, or not
         lo, hi = np.array([-E[0, 2], -E[1, 2]]), np.array([E[2, 2], E[3, 2]])
         rows = Rows(h, lf, lg, gamma, np.zeros(h.size, dtype=bool), level)
         got = []
@@ -383,3 +387,4 @@ def test_exact2s_compiled_active_tick_equals_its_python_steps(monkeypatch):
         seen.add(b.status)
         assert (a.status, a.active, a.slack) == (b.status, b.active, b.slack) and a.u.tobytes() == b.u.tobytes(), (a, b)
     assert {Status.SLACK, Status.SOLVED, Status.INACTIVE} <= seen
+    assert len(qp2_kernel.relaxed.signatures) == 1  # the levels go in read-only whatever the rows had
