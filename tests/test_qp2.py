@@ -249,6 +249,19 @@ def _active_set_instances(seed: int, count: int) -> list[tuple]:
     return out
 
 
+def _interpreted(script: str) -> list[str]:
+    """The lines ``script`` prints, run with the kernels interpreted (NUMBA_DISABLE_JIT, another process,
+    tests/ on its path)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    return subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, 'tests')\n" + script],
+                          env={**os.environ, "NUMBA_DISABLE_JIT": "1"}, cwd=Path(__file__).resolve().parent.parent,
+                          capture_output=True, text=True, check=True).stdout.splitlines()
+
+
 def _hex(result) -> str:
     """An ``active_set`` result with every number written exactly."""
     return " ".join(float(v).hex() for v in result)
@@ -258,19 +271,10 @@ def test_the_compiled_active_set_gives_the_floats_of_its_python_source():
     """``qp2_kernel.active_set`` compiled and interpreted (NUMBA_DISABLE_JIT, another process): the
     same status, the same active constraints and u bit for bit, on 3000 QPs of which many are
     degenerate; and the filter's list and array paths (few and many rows) share one compilation."""
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
     from c3bf_mj import qp2_kernel
 
-    script = ("import sys; sys.path.insert(0, 'tests'); from test_qp2 import _active_set_instances, _hex; "
-              "from c3bf_mj.qp2_kernel import active_set\n"
-              "for args in _active_set_instances(7, 3000): print(_hex(active_set(*args)))")
-    python = subprocess.run([sys.executable, "-c", script], env={**os.environ, "NUMBA_DISABLE_JIT": "1"},
-                            cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True,
-                            check=True).stdout.splitlines()
+    python = _interpreted("from test_qp2 import _active_set_instances, _hex; from c3bf_mj.qp2_kernel import active_set\n"
+                          "for args in _active_set_instances(7, 3000): print(_hex(active_set(*args)))")
     compiled = [qp2_kernel.active_set(*args) for args in _active_set_instances(7, 3000)]
     assert {0, 1} <= {int(c[0]) for c in compiled}  # optima and conflicts both occur
     assert [_hex(c) for c in compiled] == python
@@ -335,20 +339,11 @@ def test_the_compiled_slack_path_gives_the_floats_of_its_python_source():
     its line search) compiled and interpreted (NUMBA_DISABLE_JIT, another process): the same
     outcome, u and slack bit for bit on 600 instances, most of them relaxed. A power written
     ``math.pow(x, 2.0)`` (which LLVM turns into x * x, not CPython's pow) fails it."""
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
     from c3bf_mj import qp2_kernel
 
-    script = ("import sys; sys.path.insert(0, 'tests'); from test_qp2 import _relaxed_instances, _values, _hex; "
-              "from c3bf_mj.qp2_kernel import relaxed\n"
-              "for args in _relaxed_instances(8, 600): print(_hex(relaxed(*args)))\n"
-              "print(_hex(_values()))")
-    python = subprocess.run([sys.executable, "-c", script], env={**os.environ, "NUMBA_DISABLE_JIT": "1"},
-                            cwd=Path(__file__).resolve().parent.parent, capture_output=True, text=True,
-                            check=True).stdout.splitlines()
+    python = _interpreted("from test_qp2 import _relaxed_instances, _values, _hex; from c3bf_mj.qp2_kernel import relaxed\n"
+                          "for args in _relaxed_instances(8, 600): print(_hex(relaxed(*args)))\n"
+                          "print(_hex(_values()))")
     compiled = [qp2_kernel.relaxed(*args) for args in _relaxed_instances(8, 600)]
     codes = [int(c[0]) for c in compiled]
     assert codes.count(qp2_kernel.SLACK) > 300 and qp2_kernel.SOLVED in codes
