@@ -228,7 +228,7 @@ class SafetyFilter:
                       infeasible: bool = False) -> FilterResult:
         """The QP when clip(u_ref) = u0 violates a row; ``infeasible``: the rows are known to conflict.
         exact2 with the slack policy: compiled whole (``qp2_kernel.relaxed``, the same floats as the
-        steps below), which decide only where it leaves the answer to PIQP."""
+        steps below); the steps below decide only where the kernel leaves the answer to PIQP."""
         if self.exact and self._slack and COMPILED:
             from c3bf_mj import qp2_kernel  # Numba loads with the first active tick
 
