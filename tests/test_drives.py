@@ -125,3 +125,46 @@ def test_stored_skid_factor_matches_a_fresh_calibration():
     assert all(s.omega > 0 for s in samples)
     assert abs(stored / chi - 1.0) < 0.10, f"stored {stored}, fresh {chi:.3f}: recalibrate the model"
     assert chi > 1.2, "a skid-steer robot yaws slower than its geometric track predicts"
+
+
+def _car_targets(drive, u, dt):
+    """The car's actuator targets as arrays (the formulation its float path replaced)."""
+    v_cmd = float(np.clip(drive.v_cmd + u[0] * dt, *drive.v_range))
+    delta = float(np.clip(drive.bicycle.delta_from_beta(u[1]), -drive.delta_max, drive.delta_max))
+    left, right = drive.steering_angles(delta)
+    kappa = np.tan(delta) / drive.bicycle.wheelbase
+    wheels = np.array([1.0 - kappa * 0.5 * drive.track, 1.0 + kappa * 0.5 * drive.track]) * v_cmd / drive.radius
+    ctrl = np.zeros(drive.model.nu)
+    ctrl[drive.steer] = np.clip([left, right], drive.lo[drive.steer], drive.hi[drive.steer])
+    ctrl[drive.drive] = np.clip(wheels, drive.lo[drive.drive], drive.hi[drive.drive])
+    return v_cmd, ctrl
+
+
+def _puck_targets(drive, u, x_hat):
+    return np.clip(drive.mass * np.asarray(u) + drive.damping * x_hat[2:4], drive.lo, drive.hi)
+
+
+@pytest.mark.parametrize("robot", ["ackermann_1_10", "point_mass"])
+def test_the_drives_in_floats_give_the_array_formulas_bits(robot):
+    """The car's and the puck's drives map u to actuator targets in floats; the same bits as their array
+    formulas (numpy's clip, its tan and arctan), saturated, zero and signed-zero inputs included."""
+    plant, model, dt = _plant(robot, 0.5)
+    drive, data = plant.drive, plant.d
+    rng = np.random.default_rng(6)
+    for i in range(3000):
+        u = rng.uniform(-1.0, 1.0, 2) * rng.choice([0.1, 1.0, 30.0])
+        if i % 40 == 0:
+            u = np.array([-0.0, 0.0])
+            if robot == "ackermann_1_10":
+                drive.v_cmd = 0.0
+        x_hat = rng.normal(size=model.n) * rng.choice([0.0, 1.0])
+        if robot == "ackermann_1_10":
+            v_cmd, want = _car_targets(drive, u, dt)
+            drive(u, x_hat, dt, data)
+            assert drive.v_cmd == v_cmd
+            got = data.ctrl
+        else:
+            want = _puck_targets(drive, u, x_hat)
+            drive(u, x_hat, dt, data)
+            got = data.ctrl[drive.ids]
+        assert got.tobytes() == want.tobytes(), (u, got, want)

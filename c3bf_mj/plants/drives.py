@@ -125,6 +125,8 @@ class AckermannDrive:
         self.radius, pos = wheel_geometry(self.model, ("wheel_rl", "wheel_rr"))
         self.track = float(pos[0, 1] - pos[1, 1])
         self.lo, self.hi = self.model.actuator_ctrlrange.T
+        # (actuator id, low, high) of the steering hinges, then the wheels
+        self._targets = [(j, float(self.lo[j]), float(self.hi[j])) for j in (*self.steer.tolist(), *self.drive.tolist())]
 
     def reset(self, x0):
         self.v_cmd = float(x0[3])
@@ -136,14 +138,16 @@ class AckermannDrive:
         return float(np.arctan(L * t / (L - half * t))), float(np.arctan(L * t / (L + half * t)))
 
     def __call__(self, u, x_hat, dt, data):
-        self.v_cmd = float(np.clip(self.v_cmd + u[0] * dt, *self.v_range))
-        delta = float(np.clip(self.bicycle.delta_from_beta(u[1]), -self.delta_max, self.delta_max))
+        # in floats, operation for operation the array arithmetic it replaced (numpy's tan and arctan)
+        self.v_cmd = v_cmd = _clip(self.v_cmd + float(u[0]) * dt, *self.v_range)
+        delta = _clip(float(self.bicycle.delta_from_beta(float(u[1]))), -self.delta_max, self.delta_max)
         left, right = self.steering_angles(delta)
         kappa = np.tan(delta) / self.bicycle.wheelbase
         half = 0.5 * self.track
-        wheels = np.array([1.0 - kappa * half, 1.0 + kappa * half]) * self.v_cmd / self.radius
-        data.ctrl[self.steer] = np.clip([left, right], self.lo[self.steer], self.hi[self.steer])
-        data.ctrl[self.drive] = np.clip(wheels, self.lo[self.drive], self.hi[self.drive])
+        wheels = (1.0 - kappa * half) * v_cmd / self.radius, (1.0 + kappa * half) * v_cmd / self.radius
+        ctrl = data.ctrl
+        for (j, a, b), val in zip(self._targets, (left, right, *wheels)):
+            ctrl[j] = _clip(float(val), a, b)
 
 
 @dataclass
@@ -160,13 +164,24 @@ class ForceDrive:
         self.mass = float(self.model.body_subtreemass[body])
         self.damping = np.array([self.model.dof_damping[_joint_qvel(self.model, j)] for j in ("slide_x", "slide_y")])
         self.lo, self.hi = self.model.actuator_ctrlrange[self.ids].T
+        self._targets = list(zip(self.ids.tolist(), self.damping.tolist(), self.lo.tolist(), self.hi.tolist()))
 
     def reset(self, x0):
         pass
 
     def __call__(self, u, x_hat, dt, data):
-        force = self.mass * np.asarray(u) + self.damping * x_hat[2:4]
-        data.ctrl[self.ids] = np.clip(force, self.lo, self.hi)
+        # in floats, the array arithmetic it replaced: mass u + damping v, clipped as numpy clips
+        ctrl = data.ctrl
+        for (j, damping, lo, hi), a, v in zip(self._targets, (float(u[0]), float(u[1])), (float(x_hat[2]), float(x_hat[3]))):
+            ctrl[j] = _clip(self.mass * a + damping * v, lo, hi)
+
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    """numpy's ``clip`` of a float: the bound where they are equal (its sign of zero), NaN kept."""
+    if x != x:
+        return x
+    x = x if x > lo else lo
+    return x if x < hi else hi
 
 
 def skid_factor_of(model) -> float:

@@ -77,8 +77,7 @@ class MujocoPlant(Plant):
         self.is_obstacle = np.zeros(m.ngeom, dtype=bool)
         for g in self.obstacle_geoms:
             self.is_obstacle[g] = True
-        #: (ngeom, ngeom) True for a robot-obstacle geom pair, either order
-        self._pairs = np.outer(self.is_robot, self.is_obstacle) | np.outer(self.is_obstacle, self.is_robot)
+        self._robot_flags, self._obstacle_flags = self.is_robot.tolist(), self.is_obstacle.tolist()
         self._moving = np.flatnonzero(self.field.moving)
         # poses of the moving obstacles in floats: (mocap id, x0, y0, vx, vy) of the constant-velocity
         # ones, the rest (waypoints) through their motion; yaws change only for waypoint obstacles
@@ -155,11 +154,13 @@ class MujocoPlant(Plant):
         self.d.mocap_quat[mocap, 3] = np.sin(half)
 
     def _count_contact(self) -> None:
-        """Count this physics state if any robot-obstacle contact has dist < 0."""
+        """Count this physics state if any robot-obstacle contact has dist < 0 (a few contacts: in floats)."""
         c = self.d.contact
-        touching = c.geom[c.dist < 0.0]
-        if touching.size and self._pairs[touching[:, 0], touching[:, 1]].any():
-            self._contacts += 1
+        robot, obstacle = self._robot_flags, self._obstacle_flags
+        for dist, (a, b) in zip(c.dist.tolist(), c.geom.tolist()):
+            if dist < 0.0 and ((robot[a] and obstacle[b]) or (obstacle[a] and robot[b])):
+                self._contacts += 1
+                return
 
     def measure(self, t):
         self._pose_obstacles(t)
