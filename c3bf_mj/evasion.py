@@ -49,6 +49,7 @@ class Evasion:
         self.switch_at = np.inf  # s: when a swerve plan turns into braking
         self.known: np.ndarray | None = None  # (k,) bool: the obstacles sensed when the plan was verified
         self.retry_at = -np.inf  # s: the guard's next try after nothing verified
+        self._extrapolation: tuple = (None, None)  # (its motions' floats, the extrapolated field)
 
     def reset(self) -> None:
         """The backup holds again: the next evasion starts afresh."""
@@ -105,16 +106,16 @@ class Evasion:
         gap = np.linalg.norm(rel, axis=1) - obs.radius - self.reach
         # until the robot could stop (braking plans are then checked at rest for good), and for a
         # swerve until each engaged obstacle has passed the robot's position
-        eng = live & engaged  # not empty here
-        passed = _closest_approach(rel[eng], obs.cd[eng]) + (obs.radius[eng] + self.reach) / speeds[eng]
         horizon = speed / self.model.braking_deceleration + EXTRA_S
-        swerve = min(max(horizon, float(passed.max())), MAX_GUARD_S)
         closing = speed + speeds + self.model.braking_deceleration * self.dt
         if np.all(gap[live] > closing[live] * (horizon + 2.0 * self.dt)):
             self.plan = None  # no moving obstacle can reach the robot within the horizon
             return None
         if t < self.retry_at:  # nothing verified a moment ago: follow the plan (if any) until then
             return self._follow(x_hat, t, sensed)
+        eng = live & engaged  # not empty here
+        passed = _closest_approach(rel[eng], obs.cd[eng]) + (obs.radius[eng] + self.reach) / speeds[eng]
+        swerve = min(max(horizon, float(passed.max())), MAX_GUARD_S)
         now = self._extrapolated(obs, sensed, t)
         x1 = self._step(x_hat, u)
         t1 = t + self.dt
@@ -180,11 +181,16 @@ class Evasion:
         return bool(np.all(gap > clear))
 
     def _extrapolated(self, obs: ObstacleStates, sensed: np.ndarray, t: float) -> ObstacleField:
-        """The sensed obstacles moving on at their present velocity."""
-        return ObstacleField([
-            Obstacle(o.name, o.shape, ConstantVelocity(tuple(c - cd * t), tuple(cd)), float(yaw))
-            for o, s, c, cd, yaw in zip(self.field.obstacles, sensed, obs.c, obs.cd, obs.yaw) if s
-        ])
+        """The sensed obstacles moving on at their present velocity; the field of the tick before
+        when its motions are the same floats (obstacles at constant velocity, measured exactly)."""
+        origin = obs.c - obs.cd * t
+        key = (sensed.tobytes(), origin.tobytes(), obs.cd.tobytes(), obs.yaw.tobytes())
+        if key != self._extrapolation[0]:
+            self._extrapolation = key, ObstacleField([
+                Obstacle(o.name, o.shape, ConstantVelocity(tuple(c0), tuple(cd)), float(yaw))
+                for o, s, c0, cd, yaw in zip(self.field.obstacles, sensed, origin, obs.cd, obs.yaw) if s
+            ])
+        return self._extrapolation[1]
 
     def _step(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """One control period of u from x on the control model, speed limits applied (in floats:
