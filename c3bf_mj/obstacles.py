@@ -69,6 +69,11 @@ class Motion(ABC):
     def state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Centre (2,) m, velocity (2,) m/s, acceleration (2,) m/s^2 at time t (s)."""
 
+    def centre(self, t: float) -> tuple[float, float]:
+        """The centre (m) of ``state(t)`` as floats."""
+        x, y = self.state(t)[0].tolist()
+        return x, y
+
     def heading(self, t: float) -> float | None:
         """Direction of travel (rad) at t, or None when the obstacle has never moved."""
         return None
@@ -137,6 +142,16 @@ class Waypoints(Motion):
         (t0, x0, y0), (t1, x1, y1) = (tuple(map(float, p)) for p in self.points[i:i + 2])
         v = np.array([x1 - x0, y1 - y0]) / (t1 - t0)
         return np.array([x0, y0]) + v * (t - t0), v, np.zeros(2)
+
+    def centre(self, t: float) -> tuple[float, float]:
+        """``state(t)``'s centre (m) in floats, the same operations (a float per call, no arrays)."""
+        i = self._segment(t)
+        if i is None:
+            end = self.points[0] if t < self._times[0] else self.points[-1]
+            return float(end[1]), float(end[2])
+        (t0, x0, y0), (t1, x1, y1) = (tuple(map(float, p)) for p in self.points[i:i + 2])
+        dt, s = t1 - t0, t - t0
+        return x0 + (x1 - x0) / dt * s, y0 + (y1 - y0) / dt * s
 
     @property
     def still_after(self):

@@ -570,3 +570,17 @@ def test_the_compiled_rollout_has_one_signature_whatever_the_state_array():
     mv.clear_until(spec, model, field, "brake", x, 0.0, 1.0, 0.05)
     mv.clear_until(spec, model, field, "swerve_left", np.zeros((5, 3))[:, 1], 0.0, 1.0, 0.05)
     assert len(manoeuvre_kernel.clear_until.signatures) == 1
+
+
+def test_a_waypoint_motions_centre_in_floats_is_its_states_centre():
+    """``Waypoints.centre`` (the MuJoCo plant poses waypoint obstacles with it at every physics step)
+    gives ``state(t)``'s centre bit for bit, before, between, on and after the waypoints."""
+    from c3bf_mj.obstacles import Static, Waypoints
+
+    rng = np.random.default_rng(9)
+    for _ in range(300):
+        times = np.sort(rng.uniform(0.0, 10.0, int(rng.integers(2, 6))))
+        motion = Waypoints(tuple((float(t), *rng.uniform(-5.0, 5.0, 2).tolist()) for t in times))
+        for t in [*rng.uniform(-1.0, 11.0, 40).tolist(), *times.tolist()]:
+            assert np.array(motion.centre(t)).tobytes() == motion.state(t)[0].tobytes(), t
+    assert Static((1.0, 2.0)).centre(3.0) == (1.0, 2.0)  # the base class's: state(t)'s centre

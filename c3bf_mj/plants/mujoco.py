@@ -138,7 +138,7 @@ class MujocoPlant(Plant):
             if self._varying:  # waypoint motions, one by one as ObstacleField.states (a static or
                 # constant-velocity obstacle keeps the yaw it was given at 0)
                 obstacles = self.field.obstacles
-                c = np.array([obstacles[i].motion.state(t)[0] for i in self._varying])
+                c = np.array([obstacles[i].motion.centre(t) for i in self._varying])
                 yaw = np.array([obstacles[i].yaw(t) for i in self._varying], dtype=float)
                 self._place(self._varying_mocap, c, yaw)
             return
