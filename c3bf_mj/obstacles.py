@@ -135,16 +135,15 @@ class Waypoints(Motion):
         return bisect.bisect_right(ts, t) - 1
 
     def state(self, t):
-        i = self._segment(t)
+        c, i = np.array(self.centre(t)), self._segment(t)
         if i is None:
-            end = self.points[0] if t < self._times[0] else self.points[-1]
-            return np.array(end[1:], dtype=float), np.zeros(2), np.zeros(2)
+            return c, np.zeros(2), np.zeros(2)
         (t0, x0, y0), (t1, x1, y1) = (tuple(map(float, p)) for p in self.points[i:i + 2])
-        v = np.array([x1 - x0, y1 - y0]) / (t1 - t0)
-        return np.array([x0, y0]) + v * (t - t0), v, np.zeros(2)
+        return c, np.array([x1 - x0, y1 - y0]) / (t1 - t0), np.zeros(2)
 
     def centre(self, t: float) -> tuple[float, float]:
-        """``state(t)``'s centre (m) in floats, the same operations (a float per call, no arrays)."""
+        """The centre (m) at t: held before the first point and after the last, on the segment
+        between (``x0 + (x1 - x0) / (t1 - t0) (t - t0)``) otherwise."""
         i = self._segment(t)
         if i is None:
             end = self.points[0] if t < self._times[0] else self.points[-1]

@@ -44,8 +44,8 @@ def hard_optimum(r0: float, r1: float, lg, b, box):
     the same numbers), and repeat until every constraint holds to 1e-9 (1 + max |b|) (the polish's
     tolerance); ties for the most violated go to the first, the box after the rows. Each restricted
     QP relaxes the full one, so a point optimal for it and feasible for all is the optimum, and a
-    restricted QP with no feasible point proves the full one has none. The loop is compiled
-    (``qp2_kernel.active_set``).
+    restricted QP with no feasible point proves the full one has none. Compiled, with the Farkas
+    check (``qp2_kernel.hard_optimum``).
     """
     from c3bf_mj import qp2_kernel  # Numba loads with the first active tick
 

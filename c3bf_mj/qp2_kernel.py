@@ -231,6 +231,12 @@ def _pymax(a, b):
 
 
 @_compile
+def _bounds(E):
+    """(lo0, hi0, lo1, hi1) of the box rows E (4, 3) (``qp2.box_rows``)."""
+    return -E[0, 2], E[2, 2], -E[1, 2], E[3, 2]
+
+
+@_compile
 def _floor(B, lo0, hi0, lo1, hi1):
     """The hold tolerance ``-1e-9 (1 + max(|B|, |lo0|, |lo1|, |hi0|, |hi1|))`` (B (k,))."""
     big = 0.0
@@ -262,7 +268,7 @@ def _hard(r0, r1, L, off, E, floor):
 def hard_optimum(r0, r1, L, off, E):
     """``qp2.hard_optimum`` with the box as E (``qp2.box_rows``): (0, u0, u1) the optimum clipped
     to the box, (1, ...) infeasible, (2, ...) undecided."""
-    lo0, lo1, hi0, hi1 = -E[0, 2], -E[1, 2], E[2, 2], E[3, 2]
+    lo0, hi0, lo1, hi1 = _bounds(E)
     status, u0, u1 = _hard(r0, r1, L, off, E, _floor(off, lo0, hi0, lo1, hi1))
     if status == 0:
         return 0, _pymin(_pymax(u0, lo0), hi0), _pymin(_pymax(u1, lo1), hi1)
@@ -419,21 +425,20 @@ def _npclip(x, lo, hi):
 
 
 @_compile
-def relaxed(r0, r1, lg, lf, gamma, h, off, level, E, w, skip_hard, two):
+def relaxed(r0, r1, lg, lf, gamma, h, off, level, E, w, two):
     """``SafetyFilter._solve_active`` for exact2 and the slack policy, rows lg (k, 2), lf, gamma, h,
     off = lf + gamma h (k,), level (k,) int8, the box E (4, 3): (SOLVED, u0, u1, 0.0) the hard QP's
-    optimum (not tried when ``skip_hard``: the rows are known to conflict); (SLACK, u0, u1, slack)
+    optimum; (SLACK, u0, u1, slack)
     the hard QP on the rows relaxed level by level from the highest (``SafetyFilter._relax``), or
     the last slack stage's point where that QP has none; UNDECIDED where an exact method does not
     settle (PIQP decides then, in Python)."""
     k = off.size
-    lo0, lo1, hi0, hi1 = -E[0, 2], -E[1, 2], E[2, 2], E[3, 2]
-    if not skip_hard:
-        status, u0, u1 = hard_optimum(r0, r1, lg, off, E)
-        if status == 0:
-            return SOLVED, u0, u1, 0.0
-        if status == 2:
-            return UNDECIDED, r0, r1, 0.0
+    lo0, hi0, lo1, hi1 = _bounds(E)
+    status, u0, u1 = hard_optimum(r0, r1, lg, off, E)
+    if status == 0:
+        return SOLVED, u0, u1, 0.0
+    if status == 2:
+        return UNDECIDED, r0, r1, 0.0
     shift = np.zeros(k)
     held = np.zeros(k, dtype=np.bool_)
     top, bottom = int(level.max()), int(level.min())
@@ -450,7 +455,7 @@ def relaxed(r0, r1, lg, lf, gamma, h, off, level, E, w, skip_hard, two):
                 L[n, 0], L[n, 1] = lg[j, 0], lg[j, 1]
                 B[n] = (lf[j] + shift[j]) + gamma[j] * h[j]  # Rows.offset of the shifted rows
                 n += 1
-        if n == 0 or (soft[:n].sum() == 0):  # no row at this level
+        if not soft[:n].any():  # no row at this level
             continue
         if lv != bottom:
             status, u0, u1 = hard_optimum(r0, r1, L[:n], B[:n], E)
@@ -498,7 +503,7 @@ def _soft_stage(r0, r1, L, B, soft, E, w, p0, p1, two, shift, idx, margin):
         else:
             H0[b], H1[b], HB[b] = L[t, 0], L[t, 1], B[t]
             b += 1
-    floor = _floor(HB, -E[0, 2], E[2, 2], -E[1, 2], E[3, 2])
+    floor = _floor(HB, *_bounds(E))
     ok, u0, u1 = soft_optimum(r0, r1, S0, S1, SB, H0, H1, HB, E, w, p0, p1, floor, two)
     if not ok:
         return False, p0, p1
@@ -526,4 +531,4 @@ def warm() -> None:
     lf = np.array([0.5, -2.0])
     level = np.zeros(2, dtype=np.int8)
     level.setflags(write=False)  # as SafetyFilter passes it
-    relaxed(1.0, 1.0, lg, lf, np.zeros(2), np.zeros(2), lf.copy(), level, E, 1e6, False, 2.0)
+    relaxed(1.0, 1.0, lg, lf, np.zeros(2), np.zeros(2), lf.copy(), level, E, 1e6, 2.0)

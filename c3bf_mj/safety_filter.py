@@ -97,6 +97,7 @@ class SafetyFilter:
         if self.m == 2:  # the same floats as qp2 (+0.0 where -eye has -0.0)
             self._box_cons = [((a, c), b) for a, c, b in self._box_triples]
         self.exact = solver == "exact2"
+        self._box_rows = box_rows(*self._box[0], *self._box[1]) if self.m == 2 else None  # qp2_kernel's box
         self._solvers: dict[tuple[bool, int], piqp.DenseSolver] = {}
         self._slack = infeasible == "slack"
         self._solver(False, self.padded_size(1))  # set up now (the soft one on first use)
@@ -228,15 +229,14 @@ class SafetyFilter:
                       infeasible: bool = False) -> FilterResult:
         """The QP when clip(u_ref) = u0 violates a row; ``infeasible``: the rows are known to conflict.
         exact2 with the slack policy: compiled whole (``qp2_kernel.relaxed``, the same floats as the
-        steps below); the steps below decide only where the kernel leaves the answer to PIQP."""
+        steps below, its own hard QP first); the steps below decide only where the kernel leaves the
+        answer to PIQP."""
         if self.exact and self._slack and COMPILED:
             from c3bf_mj import qp2_kernel  # Numba loads with the first active tick
 
             code, v0, v1, slack = qp2_kernel.relaxed(
-                float(u_ref[0]), float(u_ref[1]), np.ascontiguousarray(rows.lg, dtype=float), _floats(rows.lf),
-                _floats(rows.gamma), _floats(rows.h), _floats(rows.offset),
-                _levels(rows.level), box_rows(*self._box[0], *self._box[1]),
-                self.slack_weight, infeasible, 2.0)
+                float(u_ref[0]), float(u_ref[1]), _floats(rows.lg), _floats(rows.lf), _floats(rows.gamma),
+                _floats(rows.h), _floats(rows.offset), _levels(rows.level), self._box_rows, self.slack_weight, 2.0)
             if code == qp2_kernel.SOLVED:
                 return FilterResult(np.array((v0, v1)), True, Status.SOLVED, 0.0, _us(t0))
             if code == qp2_kernel.SLACK:

@@ -572,15 +572,27 @@ def test_the_compiled_rollout_has_one_signature_whatever_the_state_array():
     assert len(manoeuvre_kernel.clear_until.signatures) == 1
 
 
-def test_a_waypoint_motions_centre_in_floats_is_its_states_centre():
-    """``Waypoints.centre`` (the MuJoCo plant poses waypoint obstacles with it at every physics step)
-    gives ``state(t)``'s centre bit for bit, before, between, on and after the waypoints."""
+def _waypoint_centre(points: np.ndarray, t: float) -> np.ndarray:
+    """A waypoint motion's centre (2,) at t as arrays: the formulation ``Waypoints`` had before its floats."""
+    i = int(np.searchsorted(points[:, 0], t, side="right") - 1)
+    if t < points[0, 0] or t >= points[-1, 0]:
+        return (points[0] if t < points[0, 0] else points[-1])[1:].copy()
+    (t0, x0, y0), (t1, x1, y1) = points[i], points[i + 1]
+    return np.array([x0, y0]) + np.array([x1 - x0, y1 - y0]) / (t1 - t0) * (t - t0)
+
+
+def test_a_waypoint_motions_centre_in_floats_is_its_array_formula():
+    """``Waypoints.centre`` (the MuJoCo plant poses waypoint obstacles with it at every physics step,
+    and ``state`` takes its centre from it) gives the array formula's bits, before, between, on and
+    after the waypoints."""
     from c3bf_mj.obstacles import Static, Waypoints
 
     rng = np.random.default_rng(9)
     for _ in range(300):
         times = np.sort(rng.uniform(0.0, 10.0, int(rng.integers(2, 6))))
-        motion = Waypoints(tuple((float(t), *rng.uniform(-5.0, 5.0, 2).tolist()) for t in times))
+        points = np.column_stack([times, rng.uniform(-5.0, 5.0, (times.size, 2))])
+        motion = Waypoints(tuple(map(tuple, points.tolist())))
         for t in [*rng.uniform(-1.0, 11.0, 40).tolist(), *times.tolist()]:
-            assert np.array(motion.centre(t)).tobytes() == motion.state(t)[0].tobytes(), t
+            want = _waypoint_centre(points, t).tobytes()
+            assert np.array(motion.centre(t)).tobytes() == want and motion.state(t)[0].tobytes() == want, t
     assert Static((1.0, 2.0)).centre(3.0) == (1.0, 2.0)  # the base class's: state(t)'s centre

@@ -329,8 +329,7 @@ def _relaxed_instances(seed: int, count: int) -> list[tuple]:
         level.setflags(write=False)  # as SafetyFilter passes the levels
         E = np.array(box_constraints(((lo[0], hi[0]), (lo[1], hi[1]))))
         r = rng.uniform(lo - 3.0, hi + 3.0)
-        out.append((float(r[0]), float(r[1]), np.ascontiguousarray(lg), lf, gamma, h, lf + gamma * h, level, E,
-                    W, bool(i % 6 == 5), 2.0))
+        out.append((float(r[0]), float(r[1]), np.ascontiguousarray(lg), lf, gamma, h, lf + gamma * h, level, E, W, 2.0))
     return out
 
 
@@ -370,7 +369,7 @@ def test_exact2s_compiled_active_tick_equals_its_python_steps(monkeypatch):
 
     seen = set()
     for i, args in enumerate(_relaxed_instances(9, 1500)):
-        r0, r1, lg, lf, gamma, h, _, level, E, _, _, _ = args
+        r0, r1, lg, lf, gamma, h, _, level, E, _, _ = args
         level = level if i % 2 else level.copy()  # read-only, as the row kernel's rows have them, or not
         lo, hi = np.array([-E[0, 2], -E[1, 2]]), np.array([E[2, 2], E[3, 2]])
         rows = Rows(h, lf, lg, gamma, np.zeros(h.size, dtype=bool), level)

@@ -102,6 +102,7 @@ class MujocoPlant(Plant):
         self._pair_starts = np.cumsum([0] + [len(self.robot_geoms) * len(g) for g in self.obstacle_geoms], dtype=np.int64)
         self._pair_low, self._pair_order = np.empty(len(pairs)), np.empty(len(pairs), dtype=np.int64)
         self._pair_list = pairs
+        self._pair_spans = list(zip(self._pair_starts[:-1].tolist(), self._pair_starts[1:].tolist()))  # per obstacle
         self._check_steps = True
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
                        for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro")}
@@ -183,11 +184,11 @@ class MujocoPlant(Plant):
         _pair_bounds(self.d.geom_xpos, self._pair_geoms, self._pair_reach, self._pair_starts, self._pair_low,
                      self._pair_order)
         mj, m, d, fromto, pairs = self.mj, self.m, self.d, self._fromto, self._pair_list
-        low, order, starts = self._pair_low.tolist(), self._pair_order.tolist(), self._pair_starts.tolist()
+        low, order = self._pair_low.tolist(), self._pair_order.tolist()
         out = []
-        for j in range(len(starts) - 1):
+        for start, stop in self._pair_spans:
             best = DIST_MAX
-            for p in order[starts[j]:starts[j + 1]]:
+            for p in order[start:stop]:
                 if low[p] > best + SPHERE_SLACK:
                     break
                 r, o = pairs[p]
