@@ -54,7 +54,6 @@ def _brute_force(lo, hi, r, S, sb, H, hb):
         for V in itertools.combinations(range(S.shape[0]), nv):
             Q = np.eye(2) + W * S[list(V)].T @ S[list(V)]
             p = r - W * S[list(V)].T @ sb[list(V)]
-            Qi = np.linalg.inv(Q)
             for nt in range(3):
                 for T in itertools.combinations(range(A.shape[0]), nt):
                     At = A[list(T)]
@@ -62,11 +61,13 @@ def _brute_force(lo, hi, r, S, sb, H, hb):
                         if abs(np.linalg.det(At)) < 1e-9 * np.prod(np.linalg.norm(At, axis=1)):
                             continue
                         u = np.linalg.solve(At, -c[list(T)])
-                        mu = np.linalg.solve(At.T, Q @ u - p)
-                    else:  # u = Q^-1 (p + At^T mu), At u + c = 0
-                        M = At @ Qi @ At.T
-                        mu = np.linalg.solve(M, -(c[list(T)] + At @ Qi @ p)) if nt else np.zeros(0)
-                        u = Qi @ (p + At.T @ mu)
+                    elif nt == 1:  # on the line a u + c = 0: u = u0 + s d, s minimising the quadratic
+                        a = At[0]
+                        u0, d = -c[T[0]] * a / (a @ a), np.array([-a[1], a[0]])
+                        u = u0 + d * (d @ (p - Q @ u0)) / (d @ Q @ d)
+                    else:
+                        u = np.linalg.solve(Q, p)
+                    mu = np.linalg.lstsq(At.T, Q @ u - p, rcond=None)[0] if nt else np.zeros(0)
                     if mu.size and mu.min() < -1e-9 * (1.0 + np.abs(mu).max()):
                         continue
                     if (A @ u + c).min() < -1e-9:
@@ -298,8 +299,9 @@ def test_the_compiled_hypot_is_cpythons_math_hypot():
     a = rng.normal(size=60000) * 10.0 ** rng.uniform(-320, 300, 60000)
     b = np.where(rng.random(60000) < 0.5, rng.normal(size=60000), rng.normal(size=60000) * 10.0 ** rng.uniform(-320, 300, 60000))
     special = [0.0, -0.0, 5e-324, 1e-310, 1.0, 3.0, 1e308, math.inf, -math.inf, math.nan]
-    pairs = list(zip(a.tolist(), b.tolist())) + [(x, y) for x in special for y in special]
-    libm = sum(float(np.hypot(x, y)) != math.hypot(x, y) for x, y in pairs[:60000])
+    c, d = rng.normal(size=(2, 60000))  # magnitudes alike, where the two algorithms differ most often
+    pairs = list(zip(a.tolist(), b.tolist())) + list(zip(c.tolist(), d.tolist())) + [(x, y) for x in special for y in special]
+    libm = sum(float(np.hypot(x, y)) != math.hypot(x, y) for x, y in pairs)
     assert libm > 0  # the C library's hypot does differ: the check can fail
     for x, y in pairs:
         want, got = math.hypot(x, y), hypot(x, y)
