@@ -93,8 +93,7 @@ class Evasion:
         Every plan ends at rest, verified for good: a swerve turns into braking once the engaged
         obstacles have passed (the time is kept while the plan is), so the plan can be followed."""
         if not (sensed & engaged).any():  # checked first: the common tick, no numpy beyond this
-            self.plan = None
-            return None
+            return self.idle()
         speeds = np.hypot(obs.cd[:, 0], obs.cd[:, 1])
         live = sensed & (speeds > 0.0)
         if not (live & engaged).any():
@@ -138,6 +137,10 @@ class Evasion:
                     return self._follow(x_hat, t, sensed)
         self.retry_at = t + RETRY_S
         return self._follow(x_hat, t, sensed)
+
+    def idle(self) -> None:
+        """No sensed obstacle is engaged this tick: no plan is followed (the guard's first exit)."""
+        self.plan = None
 
     def _follow(self, x_hat: np.ndarray, t: float, sensed: np.ndarray) -> tuple[np.ndarray, str] | None:
         """The plan's input; a swerve turns into braking at its switch time. Every plan was verified to

@@ -40,7 +40,10 @@ DIST_MAX = 20.0
 CONTACT_WATCH = 0.05
 #: bounding-sphere distances within this (m) of the best pair are computed exactly
 SPHERE_SLACK = 1e-3
-_pair_bounds = None  # clearance_kernel.pair_bounds, once loaded
+_kernel = None  # c3bf_mj.mujoco_kernel, once loaded
+#: the clearance and the quiet physics steps through ``mujoco_kernel`` where it is available (False: the
+#: Python loops, for comparison)
+COMPILED = True
 
 
 class MujocoPlant(Plant):
@@ -50,6 +53,9 @@ class MujocoPlant(Plant):
         """``field``: the run's ObstacleField (built from scn when None)."""
         import mujoco
 
+        global _kernel
+        if _kernel is None:  # Numba loads with the first run, not with the CLI
+            from c3bf_mj import mujoco_kernel as _kernel
         self.mj = mujoco
         self.spec, self.model = spec, model
         self.field = scn.obstacle_field() if field is None else field
@@ -89,6 +95,7 @@ class MujocoPlant(Plant):
             else:
                 self._varying.append(i)
         self._varying_mocap = self.mocap[np.array(self._varying, dtype=int)]
+        self._linear_rows = np.array(self._linear, dtype=float).reshape(-1, 5)  # for mujoco_kernel.steps
         # bounding spheres for the clearance: pairs whose spheres are farther apart than the
         # best distance found so far cannot be nearer (MuJoCo's own broad phase uses the same bound);
         # an obstacle geom (its mocap body only yaws) bounds tighter by the horizontal distance to
@@ -168,9 +175,10 @@ class MujocoPlant(Plant):
         self.mj.mj_step1(self.m, self.d)
         self._measured = True
         clearance = self._clearance()
-        if not clearance.size or clearance.min() < CONTACT_WATCH:  # farther than that nothing penetrates
+        nearest = min(clearance.tolist(), default=math.inf)  # = clearance.min(): no NaN in it
+        if nearest < CONTACT_WATCH or not clearance.size:  # farther than that nothing penetrates
             self._count_contact()
-        self._check_steps = self._may_touch(clearance, t)
+        self._check_steps = self._may_touch(nearest, t)
         contacts, self._contacts = self._contacts, 0
         return Measurement(clearance, contacts)
 
@@ -178,12 +186,16 @@ class MujocoPlant(Plant):
         """min over robot geom x obstacle geom pairs of ``mj_geomDistance`` (k,) m; pairs whose
         lower bound (bounding spheres; an upright cylinder's axis: ``clearance_kernel.pair_bounds``)
         exceeds the best distance so far by SPHERE_SLACK are skipped, which leaves the minimum as it is."""
-        global _pair_bounds
-        if _pair_bounds is None:  # Numba loads with the first run, not with the CLI
-            from c3bf_mj.clearance_kernel import pair_bounds as _pair_bounds
-        _pair_bounds(self.d.geom_xpos, self._pair_geoms, self._pair_reach, self._pair_starts, self._pair_low,
-                     self._pair_order)
-        mj, m, d, fromto, pairs = self.mj, self.m, self.d, self._fromto, self._pair_list
+        d = self.d
+        if _kernel.AVAILABLE and COMPILED:  # the loop below in one compiled call, the same floats
+            out = np.empty(len(self._pair_spans))
+            _kernel.clearances(self.m._address, d._address, d.geom_xpos, self._pair_geoms, self._pair_reach,
+                               self._pair_starts, self._pair_low, self._pair_order, self._fromto, DIST_MAX,
+                               SPHERE_SLACK, out)
+            return out
+        _kernel.clearance_kernel.pair_bounds(d.geom_xpos, self._pair_geoms, self._pair_reach, self._pair_starts,
+                                             self._pair_low, self._pair_order)
+        mj, m, fromto, pairs = self.mj, self.m, self._fromto, self._pair_list
         low, order = self._pair_low.tolist(), self._pair_order.tolist()
         out = []
         for start, stop in self._pair_spans:
@@ -196,18 +208,18 @@ class MujocoPlant(Plant):
             out.append(best)
         return np.array(out)
 
-    def _may_touch(self, clearance: np.ndarray, t: float) -> bool:
+    def _may_touch(self, nearest: float, t: float) -> bool:
         """Whether a robot-obstacle contact can occur in the physics steps of the control period
-        from t: the clearance is below CONTACT_WATCH plus twice what the robot's points (speed +
-        yaw rate x reach) and the obstacles can travel in it."""
-        if not clearance.size:
+        from t: the clearance ``nearest`` (m; inf without obstacles) is below CONTACT_WATCH plus
+        twice what the robot's points (speed + yaw rate x reach) and the obstacles can travel in it."""
+        if nearest == math.inf:
             return False
         s = self.d.sensordata.tolist()
         a, b = self._vel_adr, self._gyro_adr
         reach = math.hypot(*s[a:a + 3]) + math.hypot(*s[b:b + 3]) * self._reach
         if self._moving.size:
             reach += max(math.hypot(*v) for v in self.field.states(t).cd[self._moving].tolist())
-        return float(clearance.min()) < CONTACT_WATCH + 2.0 * reach * self.substeps * self.h
+        return nearest < CONTACT_WATCH + 2.0 * reach * self.substeps * self.h
 
     def state(self):
         s = self.d.sensordata.tolist()
@@ -224,6 +236,10 @@ class MujocoPlant(Plant):
         self.drive(u, self.state() if estimate is None else estimate, dt, self.d)
         self._log_step()
         self.mj.mj_step2(self.m, self.d)
+        if not self._check_steps and not self._varying and self.step_log is None and _kernel.AVAILABLE and COMPILED:
+            # no contact to watch and only constant-velocity obstacles: the loop below in one compiled call
+            _kernel.steps(self.m._address, self.d._address, self.d.mocap_pos, self._linear_rows, t, self.h, self.substeps)
+            return
         for j in range(1, self.substeps):
             self._pose_obstacles(t + j * self.h)
             self._log_step()
