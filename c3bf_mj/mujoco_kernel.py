@@ -92,3 +92,17 @@ def steps(model, data, mocap_pos, linear, t, h, substeps):
             mocap_pos[mid, 1] = linear[row, 2] + linear[row, 4] * tj
         _step(model, data)
     return 0
+
+
+def warm() -> None:
+    """Compile (or load from the cache) both kernels, on a model of two spheres."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size="0.1"/><body mocap="true" pos="1 0 0">'
+                                       '<geom size="0.1"/></body></worldbody></mujoco>')
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    out = np.empty(1)
+    clearances(m._address, d._address, d.geom_xpos, np.array([[0, 1]], dtype=np.int64), np.full((1, 2), 0.2),
+               np.array([0, 1], dtype=np.int64), np.empty(1), np.empty(1, dtype=np.int64), np.zeros(6), 20.0, 1e-3, out)
+    steps(m._address, d._address, d.mocap_pos, np.array([[0.0, 1.0, 0.0, 0.1, 0.0]]), 0.0, m.opt.timestep, 2)

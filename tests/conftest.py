@@ -21,15 +21,17 @@ SLOW_FIRST = ("test_safety_families.py", "test_table.py", "test_sweep.py", "test
 
 
 def pytest_configure(config):
-    """Compile the rollout, QP, row and clearance kernels once before the test workers start (they then load
+    """Compile the rollout, QP, row, clearance and MuJoCo kernels once before the test workers start (they then load
     them from the cache instead of each compiling them at once on a fresh checkout)."""
     if not hasattr(config, "workerinput"):
-        from c3bf_mj import clearance_kernel, manoeuvre_kernel, qp2_kernel, row_kernel
+        from c3bf_mj import clearance_kernel, manoeuvre_kernel, mujoco_kernel, qp2_kernel, row_kernel
 
         manoeuvre_kernel.warm()
         qp2_kernel.warm()
         row_kernel.warm()
         clearance_kernel.warm()
+        if mujoco_kernel.AVAILABLE:
+            mujoco_kernel.warm()
 
 
 def pytest_collection_modifyitems(items):

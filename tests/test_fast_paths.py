@@ -10,6 +10,7 @@ with ``filter.solver: piqp`` (the same summary as the default exact2).
 from __future__ import annotations
 
 import itertools
+from dataclasses import fields
 import math
 
 import numpy as np
@@ -24,7 +25,7 @@ from c3bf_mj.runner import TIMING_FIELDS, run
 from c3bf_mj.safety_filter import SafetyFilter
 from c3bf_mj.scenario import load_scenario, parse_scenario
 from c3bf_mj.status import Status
-from conftest import ROOT, random_state
+from conftest import ROOT, random_state, scenario_params
 
 ROBOTS = sorted(ROBOT_KINDS)
 ROW_FIELDS = ("h", "lf", "lg", "gamma", "inside", "level", "offset")
@@ -302,22 +303,75 @@ def test_the_compiled_closed_forms_give_the_floats_of_their_python_source():
     assert 50 < overlaps < 1950  # both separated and overlapping pairs
 
 
-def test_mujoco_pruned_clearance_is_the_minimum_over_every_pair():
+@pytest.mark.parametrize("path", scenario_params())
+def test_mujoco_pruned_clearance_is_the_minimum_over_every_pair(path, monkeypatch):
+    """The compiled clearance (``mujoco_kernel.clearances``) and the plant's Python loop both give the
+    minimum of ``mj_geomDistance`` over every robot-obstacle geom pair, bit for bit, as the robot
+    drives about (near the obstacles too: their poses are moved onto its path)."""
+    from c3bf_mj.plants import mujoco as plant_module
     from c3bf_mj.plants.mujoco import DIST_MAX, MujocoPlant
     from c3bf_mj.runner import initial_state
 
-    scn = load_scenario(ROOT / "scenarios" / "unicycle_multi_static.yaml")
-    spec = load_robot(scn.robot)
-    model = spec.control_model()
+    scn = load_scenario(path)
+    spec = scn.robot_spec()
+    model = spec.control_model(heading=scn.initial.theta)
     plant = MujocoPlant(scn, spec, model, initial_state(scn, spec))
+    assert plant_module._kernel.AVAILABLE, "libmujoco's functions were not found: the compiled clearance is off"
     buf = np.zeros(6)
-    for i in range(120):
+    for i in range(60):
         plant.measure(i * 0.01)
-        got = plant._clearance()
+        if i % 20 == 10 and len(plant.mocap):  # an obstacle where the robot is: pairs near and overlapping
+            plant.d.mocap_pos[plant.mocap[0], :2] = plant.d.xpos[plant.chassis, :2] + (0.3 * (i // 20), 0.0)
+            plant.mj.mj_forward(plant.m, plant.d)
         want = [min(plant.mj.mj_geomDistance(plant.m, plant.d, int(r), int(o), DIST_MAX, buf)
                     for r in plant.robot_geoms for o in geoms) for geoms in plant.obstacle_geoms]
-        np.testing.assert_array_equal(got, want)
+        monkeypatch.setattr(plant_module, "COMPILED", False)
+        python = plant._clearance()
+        monkeypatch.setattr(plant_module, "COMPILED", True)
+        compiled = plant._clearance()
+        assert python.tobytes() == compiled.tobytes() == np.array(want, dtype=float).tobytes()
         plant.apply(np.array([1.0, 0.3 * np.sin(i / 10)]), i * 0.01, 0.01)
+
+
+@pytest.mark.parametrize("name, filter_type", [("unicycle_overtaking", "c3bf"), ("bicycle_multi_car", "c3bf"),
+                                               ("point_mass_overtaking_tracked", "c3bf"), ("unicycle_braking", "none")])
+def test_the_compiled_physics_steps_give_the_python_loops_run(name, filter_type, monkeypatch):
+    """A MuJoCo run with ``mujoco_kernel`` (its compiled clearance and quiet physics steps, which call
+    libmujoco directly) has the trace of the run through the plant's Python loops, bit for bit (the
+    contacts of the unfiltered run among them); the compiled steps did run on most ticks, and the
+    Python loop where the contact monitor watched."""
+    from c3bf_mj import mujoco_kernel
+    from c3bf_mj.plants import mujoco as plant_module
+    from c3bf_mj.runner import initial_state
+
+    scn = load_scenario(ROOT / "scenarios" / f"{name}.yaml").with_overrides(plant="mujoco", duration=6.0,
+                                                                            filter_type=filter_type)
+    calls = []
+    real = mujoco_kernel.steps
+    monkeypatch.setattr(mujoco_kernel, "steps", lambda *a: calls.append(a[4]) or real(*a))
+    compiled = run(scn)
+    monkeypatch.setattr(plant_module, "COMPILED", False)
+    python = run(scn)
+    # the physics data after each control period, obstacle poses included (a moving obstacle's pose
+    # during the quiet steps shows in no trace)
+    spec = scn.robot_spec()
+    model = spec.control_model(heading=scn.initial.theta)
+    plants = [plant_module.MujocoPlant(scn, spec, model, initial_state(scn, spec)) for _ in range(2)]
+    for i in range(50):
+        for plant, flag in zip(plants, (True, False)):
+            monkeypatch.setattr(plant_module, "COMPILED", flag)
+            plant.measure(i * 0.01)
+            plant.apply(compiled.trace.u[i], i * 0.01, 0.01)
+        a, b = (p.d for p in plants)
+        for name in ("qpos", "qvel", "mocap_pos", "mocap_quat", "sensordata", "time"):
+            assert np.asarray(getattr(a, name)).tobytes() == np.asarray(getattr(b, name)).tobytes(), (i, name)
+    ticks = len(set(calls))  # the ticks that stepped compiled (the verdict's replays of a contact step again)
+    assert scn.ticks // 2 < ticks <= scn.ticks, ticks
+    if filter_type == "none":
+        assert compiled.summary["contacts"] > 0 and ticks < scn.ticks
+    for f in fields(compiled.trace):
+        if f.name != "filter_us":
+            assert getattr(compiled.trace, f.name).tobytes() == getattr(python.trace, f.name).tobytes(), f.name
 
 
 def test_compiled_model_cache_gives_independent_copies():
