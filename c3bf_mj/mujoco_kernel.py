@@ -7,7 +7,8 @@ bound until the bound exceeds the best distance by the slack. It calls the same 
 Python bindings wrap (found in the package's ``libmujoco``, its address given to LLVM by name, so
 the compiled code can be cached), on the same model and data, so it gives the same floats.
 ``steps`` runs the physics steps of a control period after its first (the obstacles at constant
-velocity posed before each, as ``MujocoPlant._pose_obstacles``) where the contact monitor rests;
+velocity posed before each, as ``MujocoPlant._pose_obstacles``) where the contact monitor rests, and
+``measure`` poses them, runs ``mj_step1`` and the clearance;
 ``AVAILABLE`` is False where the library is not found, and the plant then keeps its Python loop.
 """
 
@@ -40,11 +41,12 @@ def _library() -> ctypes.CDLL | None:
 
 
 _lib = _library()
-AVAILABLE = _lib is not None and all(hasattr(_lib, name) for name in ("mj_geomDistance", "mj_step"))
+_FUNCTIONS = ("mj_geomDistance", "mj_step", "mj_step1")
+AVAILABLE = _lib is not None and all(hasattr(_lib, name) for name in _FUNCTIONS)
 if AVAILABLE:
     import llvmlite.binding as llvm
 
-    for _name in ("mj_geomDistance", "mj_step"):
+    for _name in _FUNCTIONS:
         llvm.add_symbol(_name, ctypes.cast(getattr(_lib, _name), ctypes.c_void_p).value)
 
 drop_stale_cache("mujoco_kernel", (clearance_kernel, sys.modules[__name__]))
@@ -53,6 +55,7 @@ drop_stale_cache("mujoco_kernel", (clearance_kernel, sys.modules[__name__]))
 _geom_distance = types.ExternalFunction(
     "mj_geomDistance", types.float64(types.intp, types.intp, types.int32, types.int32, types.float64, types.intp))
 _step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))  # void mj_step(const mjModel*, mjData*)
+_step1 = types.ExternalFunction("mj_step1", types.void(types.intp, types.intp))
 _pair_bounds = clearance_kernel.pair_bounds
 
 
@@ -80,18 +83,31 @@ def clearances(model, data, xpos, pairs, reach, starts, low, order, fromto, dist
 
 
 @njit(cache=True)
+def _pose(mocap_pos, linear, t):
+    """The obstacles ``linear`` (L, 5) rows (mocap id, x0, y0, vx, vy) to c0 + v t in ``mocap_pos`` (nmocap, 3)."""
+    for row in range(linear.shape[0]):
+        mid = int(linear[row, 0])
+        mocap_pos[mid, 0] = linear[row, 1] + linear[row, 3] * t
+        mocap_pos[mid, 1] = linear[row, 2] + linear[row, 4] * t
+
+
+@njit(cache=True)
 def steps(model, data, mocap_pos, linear, t, h, substeps):
     """Physics steps 1 .. substeps - 1 of the control period from t (s), h (s) each: before step j the
-    obstacles ``linear`` (L, 5) rows (mocap id, x0, y0, vx, vy) are posed at c0 + v (t + j h) in
-    ``mocap_pos`` (nmocap, 3), then ``mj_step``. Returns 0."""
+    obstacles ``linear`` are posed at t + j h (``_pose``), then ``mj_step``. Returns 0."""
     for j in range(1, substeps):
-        tj = t + j * h
-        for row in range(linear.shape[0]):
-            mid = int(linear[row, 0])
-            mocap_pos[mid, 0] = linear[row, 1] + linear[row, 3] * tj
-            mocap_pos[mid, 1] = linear[row, 2] + linear[row, 4] * tj
+        _pose(mocap_pos, linear, t + j * h)
         _step(model, data)
     return 0
+
+
+@njit(cache=True)
+def measure(model, data, mocap_pos, linear, t, xpos, pairs, reach, starts, low, order, fromto, dist_max, slack, out):
+    """``MujocoPlant.measure``'s physics: the obstacles ``linear`` posed at t (``_pose``), ``mj_step1``,
+    then ``clearances`` into ``out``. Returns 0."""
+    _pose(mocap_pos, linear, t)
+    _step1(model, data)
+    return clearances(model, data, xpos, pairs, reach, starts, low, order, fromto, dist_max, slack, out)
 
 
 def warm() -> None:
@@ -105,4 +121,8 @@ def warm() -> None:
     out = np.empty(1)
     clearances(m._address, d._address, d.geom_xpos, np.array([[0, 1]], dtype=np.int64), np.full((1, 2), 0.2),
                np.array([0, 1], dtype=np.int64), np.empty(1), np.empty(1, dtype=np.int64), np.zeros(6), 20.0, 1e-3, out)
-    steps(m._address, d._address, d.mocap_pos, np.array([[0.0, 1.0, 0.0, 0.1, 0.0]]), 0.0, m.opt.timestep, 2)
+    linear = np.array([[0.0, 1.0, 0.0, 0.1, 0.0]])
+    steps(m._address, d._address, d.mocap_pos, linear, 0.0, m.opt.timestep, 2)
+    measure(m._address, d._address, d.mocap_pos, linear, 0.0, d.geom_xpos, np.array([[0, 1]], dtype=np.int64),
+            np.full((1, 2), 0.2), np.array([0, 1], dtype=np.int64), np.empty(1), np.empty(1, dtype=np.int64),
+            np.zeros(6), 20.0, 1e-3, out)

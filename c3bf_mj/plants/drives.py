@@ -78,11 +78,11 @@ class SkidSteerDrive:
         self.track = float(pos[0, 1] - pos[1, 1])
         self.ctrl_lo, self.ctrl_hi = self.model.actuator_ctrlrange[self.ids].T
         self._ids, self._lo, self._hi = self.ids.tolist(), self.ctrl_lo.tolist(), self.ctrl_hi.tolist()
-        self.err = np.zeros(2)
+        self.err = (0.0, 0.0)  # the integrators of speed and yaw rate
 
     def reset(self, x0):
         self.v_cmd, self.omega_cmd = float(x0[3]), float(x0[4])
-        self.err = np.zeros(2)
+        self.err = (0.0, 0.0)
 
     def wheel_speeds(self, v: float, omega: float) -> np.ndarray:
         """Wheel angular speeds (rad/s), order fl, fr, rl, rr, for body v (m/s), omega (rad/s)."""
@@ -96,11 +96,11 @@ class SkidSteerDrive:
         w_max, ki = self.omega_max, self.ki
         self.v_cmd = v_cmd = min(max(self.v_cmd + float(u[0]) * dt, lo), hi)
         self.omega_cmd = w_cmd = min(max(self.omega_cmd + float(u[1]) * dt, -w_max), w_max)
-        e0, e1 = self.err.tolist()
+        e0, e1 = self.err
         e0, e1 = e0 + dt * (v_cmd - float(x_hat[3])), e1 + dt * (w_cmd - float(x_hat[4]))
         l0, l1 = 0.5 * (hi - lo) / ki, w_max / ki
         e0, e1 = min(max(e0, -l0), l0), min(max(e1, -l1), l1)
-        self.err = np.array([e0, e1])
+        self.err = (e0, e1)
         v, omega = v_cmd + ki * e0, w_cmd + ki * e1
         half = 0.5 * self.skid_factor * self.track * omega
         left, right = (v - half) / self.radius, (v + half) / self.radius

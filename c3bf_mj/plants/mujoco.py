@@ -114,6 +114,7 @@ class MujocoPlant(Plant):
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
                        for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro")}
         self._vel_adr, self._gyro_adr = self.sensor["chassis_linvel"].start, self.sensor["chassis_gyro"].start
+        self._sensor_slices = tuple(self.sensor[n] for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro"))
         # the drive is tuned on the nominal model (its wheel radius, track and mass)
         self.drive = spec.vehicle.make_drive(self.nominal_m, spec, model)
         self._sensors_to_state = spec.vehicle.state_from_sensors
@@ -171,10 +172,16 @@ class MujocoPlant(Plant):
                 return
 
     def measure(self, t):
-        self._pose_obstacles(t)
-        self.mj.mj_step1(self.m, self.d)
         self._measured = True
-        clearance = self._clearance()
+        if self._compiled():  # the three steps below in one compiled call
+            d, clearance = self.d, np.empty(len(self._pair_spans))
+            _kernel.measure(self.m._address, d._address, d.mocap_pos, self._linear_rows, t, d.geom_xpos,
+                            self._pair_geoms, self._pair_reach, self._pair_starts, self._pair_low, self._pair_order,
+                            self._fromto, DIST_MAX, SPHERE_SLACK, clearance)
+        else:
+            self._pose_obstacles(t)
+            self.mj.mj_step1(self.m, self.d)
+            clearance = self._clearance()
         nearest = min(clearance.tolist(), default=math.inf)  # = clearance.min(): no NaN in it
         if nearest < CONTACT_WATCH or not clearance.size:  # farther than that nothing penetrates
             self._count_contact()
@@ -223,8 +230,8 @@ class MujocoPlant(Plant):
 
     def state(self):
         s = self.d.sensordata.tolist()
-        return self._sensors_to_state(s[self.sensor["chassis_pos"]], s[self.sensor["chassis_quat"]],
-                                      s[self.sensor["chassis_linvel"]], s[self.sensor["chassis_gyro"]])
+        pos, quat, vel, gyro = self._sensor_slices
+        return self._sensors_to_state(s[pos], s[quat], s[vel], s[gyro])
 
     def qpos(self):
         return self.d.qpos.copy()
@@ -236,7 +243,7 @@ class MujocoPlant(Plant):
         self.drive(u, self.state() if estimate is None else estimate, dt, self.d)
         self._log_step()
         self.mj.mj_step2(self.m, self.d)
-        if not self._check_steps and not self._varying and self.step_log is None and _kernel.AVAILABLE and COMPILED:
+        if not self._check_steps and self._compiled():
             # no contact to watch and only constant-velocity obstacles: the loop below in one compiled call
             _kernel.steps(self.m._address, self.d._address, self.d.mocap_pos, self._linear_rows, t, self.h, self.substeps)
             return
@@ -246,6 +253,11 @@ class MujocoPlant(Plant):
             self.mj.mj_step(self.m, self.d)
             if self._check_steps:
                 self._count_contact()
+
+    def _compiled(self) -> bool:
+        """Whether ``mujoco_kernel`` poses the obstacles and steps: it is available, every moving obstacle
+        moves at constant velocity and no step is logged."""
+        return _kernel.AVAILABLE and COMPILED and not self._varying and self.step_log is None
 
     def _log_step(self) -> None:
         """Keep each physics step's inputs when ``step_log`` is a list (benchmark replay)."""
