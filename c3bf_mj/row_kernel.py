@@ -251,6 +251,63 @@ def _dot_array(a, b):
     return acc
 
 
+#: ``decide``'s answers: qp2_kernel's, or the Python steps decide
+SOLVED, SLACK, PYTHON = qp2_kernel.SOLVED, qp2_kernel.SLACK, -1
+_relaxed, _pymin, _pymax = qp2_kernel.relaxed, qp2_kernel._pymin, qp2_kernel._pymax
+
+
+@njit(cache=True)
+def decide(rows, level, r0, r1, box, E, w, two, speed, start, stop, evading, out, row_active):
+    """``SafetyLayer._decide`` of a tick whose ``screen`` found a row violated at clip(u_ref), for exact2
+    with the slack policy: rows (7, R) as ``screen`` and the layer leave them (the first ``level.size``
+    columns; ``level`` (n,) int8), u_ref = (r0, r1), ``box`` (lo0, hi0, lo1, hi1) and E its rows
+    (``qp2.box_rows``), w the slack weight, ``two`` = 2.0 (see ``qp2_kernel._value``). Rows
+    ``[:speed]`` are the speed limits, ``[speed:start]`` the fixed rows, ``[start:stop]`` the sensed
+    obstacles' cones. SOLVED or SLACK (``qp2_kernel.relaxed``'s) with out = (u0, u1, slack,
+    limits_hold) and row_active (stop - start,) the cone rows binding at u; PYTHON where the QP is
+    not settled here (the filter's pre-check does not find the tick active, relaxed is UNDECIDED)
+    or, with the guard on (``evading``), a backup row (level 1) is broken at u: the Python steps
+    then decide the tick afresh. The same floats and decisions as ``SafetyFilter.solve`` and
+    ``_decide``."""
+    n = level.size
+    off = rows[6, :n]
+    lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
+    u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)  # SafetyFilter.solve's pre-check
+    u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
+    total, worst = 0.0, 1.0
+    for j in range(n):
+        res = rows[2, j] * u0 + rows[3, j] * u1 + off[j]
+        total += res
+        worst = res if (j == 0 or res < worst) else worst
+    if not math.isfinite(r0 + r1 + total) or (-1e-9 <= worst and worst <= 1e-9) or worst > 0.0:
+        return PYTHON
+    lg = np.empty((n, 2))
+    for j in range(n):
+        lg[j, 0], lg[j, 1] = rows[2, j], rows[3, j]
+    code, v0, v1, slack = _relaxed(r0, r1, lg, rows[1, :n].copy(), rows[4, :n].copy(), rows[0, :n].copy(),
+                                   off.copy(), level, E, w, two)
+    if code != SOLVED and code != SLACK:
+        return PYTHON
+    c0, c1 = _pymin(_pymax(r0, lo0), hi0), _pymin(_pymax(r1, lo1), hi1)  # SafetyFilter.clip
+    hold, broken, nan = True, False, False
+    for j in range(n):
+        at_u = lg[j, 0] * v0 + lg[j, 1] * v1 + off[j]  # Rows.slack_at
+        at_clip = lg[j, 0] * c0 + lg[j, 1] * c1 + off[j]
+        if j < speed:
+            hold = hold and at_clip >= 0.0
+        elif j < start:
+            hold = hold and at_clip >= -1e-9  # BINDING
+        elif j < stop:
+            row_active[j - start] = at_u <= 1e-9
+        if level[j] == 1:
+            nan = nan or at_u != at_u
+            broken = broken or at_u < -1e-9
+    if evading and broken and not nan:  # (np.min of residuals with a NaN is NaN: not broken)
+        return PYTHON
+    out[0], out[1], out[2], out[3] = v0, v1, slack, 1.0 if hold else 0.0
+    return code
+
+
 def warm() -> None:
     """Compile (or load from the cache) the kernel of each built-in robot: one tick each, with the
     obstacle arrays read-only, as ``ObstacleField.states`` and the tracker give them."""

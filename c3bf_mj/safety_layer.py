@@ -27,6 +27,7 @@ from c3bf_mj.evasion import Evasion
 from c3bf_mj.obstacles import ObstacleField
 from c3bf_mj.perception import ObstaclePerceiver
 from c3bf_mj.robots import RobotSpec
+from c3bf_mj import safety_filter
 from c3bf_mj.safety_filter import FilterResult, SafetyFilter
 from c3bf_mj.scenario import Scenario
 from c3bf_mj.status import Status
@@ -303,12 +304,31 @@ class SafetyLayer:
         if verdict == _row_kernel.HOLDS:
             return self._held(u_ref, h, lg_norm, inside, row_offset)
         near = int(np.count_nonzero(sensed))
-        return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, self._kernel_rows(rows, near),
-                            len(self._head_levels))
+        level = self._complete(rows, near)
+        start = self._head_levels.size
+        if verdict == _row_kernel.VIOLATED and self.qp.exact and self.qp._slack and safety_filter.COMPILED:
+            t0 = time.perf_counter()
+            out, row_active = np.empty(4), np.empty(near, dtype=bool)
+            code = _row_kernel.decide(rows, level, float(u_ref[0]), float(u_ref[1]), args[1], self.qp._box_rows,
+                                      self.qp.slack_weight, 2.0, start - self.fixed.count, start, start + near,
+                                      self.evade is not None, out, row_active)
+            if code != _row_kernel.PYTHON:  # settled compiled: _decide's result, float for float
+                if self.evade is not None:
+                    self.evade.reset()
+                u0, u1, slack, hold = out.tolist()
+                res = FilterResult(np.array((u0, u1)), True, Status.SOLVED if code == _row_kernel.SOLVED else Status.SLACK,
+                                   slack, (time.perf_counter() - t0) * 1e6)
+                row_offset, active = self._no_row, self._none
+                if near:
+                    row_offset, active = np.full(k, np.nan), np.zeros(k, dtype=bool)
+                    row_offset[sensed], active[sensed] = rows[6, start:start + near], row_active
+                return _Decision(res, h, lg_norm, inside, row_offset, active, hold == 1.0)
+        return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, self._kernel_rows(rows, level),
+                            start)
 
-    def _kernel_rows(self, buf: np.ndarray, near: int) -> Rows:
-        """The tick's rows from the kernel's buffer (7, R) (``row_kernel._row``), ``near`` obstacles sensed:
-        those of ``Rows.from_scalar`` on the Python path, float for float."""
+    def _complete(self, buf: np.ndarray, near: int) -> np.ndarray:
+        """Fill the fixed rows into the kernel's buffer (7, R) of a tick with ``near`` obstacles sensed;
+        returns the rows' levels (n,) int8 (read-only)."""
         head = self._head_levels.size
         buf[:, head - self.fixed.count:head] = self._fixed_block
         level = self._levels.get(near)
@@ -316,6 +336,11 @@ class SafetyLayer:
             per = 2 if self.backup is not None else 1
             level = self._levels[near] = _frozen(np.concatenate([self._head_levels, np.zeros(near, dtype=np.int8),
                                                                  np.ones(near * (per - 1), dtype=np.int8)]))
+        return level
+
+    def _kernel_rows(self, buf: np.ndarray, level: np.ndarray) -> Rows:
+        """The tick's rows from the kernel's buffer (7, R) (``row_kernel._row``, completed by ``_complete``),
+        levels ``level``: those of ``Rows.from_scalar`` on the Python path, float for float."""
         h, lf, lg0, lg1, gamma, inside, offset = buf[:, :level.size]
         out = Rows(h, lf, np.column_stack((lg0, lg1)), gamma, inside == 1.0, level)
         out.__dict__["offset"] = offset  # lf + gamma h, as ``Rows.offset`` computes it
