@@ -9,6 +9,7 @@ with ``filter.solver: piqp`` (the same summary as the default exact2).
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import fields
 import math
@@ -166,22 +167,36 @@ def _layer(robot, filter_type, backup, k):
 
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monkeypatch):
-    """``row_kernel.screen`` against ``SafetyLayer._scalar`` in Python: every field of the
-    decision equal as floats, and on the ticks the QP decides every field of every row it sees,
-    on random states, obstacles (some inside the cone's circle or the footprint, 0 to 20 of
-    them), sensing masks and references (inside and outside the bounds)."""
+    """``row_kernel.screen`` (and on the active ticks ``row_kernel.decide``) against
+    ``SafetyLayer._scalar`` in Python: every field of the decision equal as floats, and on the ticks
+    the QP decides every field of every row it sees, on random states, obstacles (some inside the
+    cone's circle or the footprint, 0 to 20 of them), sensing masks and references (inside and
+    outside the bounds)."""
+    from c3bf_mj import row_kernel
     from c3bf_mj.safety_layer import SafetyLayer
 
     seen_rows = {}
-    decide = SafetyLayer._decide
+    decide, complete, compiled = SafetyLayer._decide, SafetyLayer._complete, row_kernel.decide
 
     def recording(self, *args):
         seen_rows[id(self)] = args[-2]  # the stacked rows
         return decide(self, *args)
 
+    def completed(self, buf, near):  # the kernel's rows, as the QP sees them
+        level = complete(self, buf, near)
+        seen_rows[id(self)] = self._kernel_rows(buf.copy(), level)
+        return level
+
+    def counted(*args):
+        code = compiled(*args)
+        seen["compiled decide" if code != row_kernel.PYTHON else "decide in Python"] += 1
+        return code
+
     monkeypatch.setattr(SafetyLayer, "_decide", recording)
+    monkeypatch.setattr(SafetyLayer, "_complete", completed)
+    monkeypatch.setattr(row_kernel, "decide", counted)
     rng = np.random.default_rng(11)
-    seen = {"inactive": 0, "arrays": 0, "inside": 0}
+    seen = {"inactive": 0, "arrays": 0, "inside": 0, "compiled decide": 0, "decide in Python": 0}
     filters = (("c3bf", "braking"), ("c3bf", "none"), ("none", "none"))
     for (filter_type, backup), k in itertools.product(filters, (0, 1, 3, 6, 20)):
         layer = _layer(robot, filter_type, backup, k)  # rows sized for its field's k obstacles
@@ -212,7 +227,37 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monk
                     np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
             seen["inactive" if not ref.res.active else "arrays"] += 1
             seen["inside"] += int(np.asarray(ref.inside).any())
-    assert min(seen.values()) > 20, seen  # both paths and the inside rows were exercised
+    assert min(seen.values()) > 20, seen  # both paths, the inside rows and both ends of decide were exercised
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_runs_with_the_compiled_decide_give_the_python_steps_traces(robot, monkeypatch):
+    """Generated family scenes (every seventh, both backups) on the kinematic plant: the trace with
+    ``row_kernel.decide`` settling the active ticks equals, bit for bit, the trace with every active
+    tick left to the Python steps (``SafetyFilter.solve`` and ``_decide``)."""
+    from c3bf_mj import row_kernel
+    from c3bf_mj.families import all_scenes
+
+    compiled, settled = row_kernel.decide, []
+    scenes = [fs.scenario for backup in ("braking", "none") for fs in all_scenes(robot, "kinematic", backup)][::7]
+    for scn in scenes:
+        monkeypatch.setattr(row_kernel, "decide", functools.partial(_settling, compiled, settled))
+        fast = run(scn)
+        monkeypatch.setattr(row_kernel, "decide", lambda *a: row_kernel.PYTHON)
+        slow = run(scn)
+        for f in fields(fast.trace):
+            if f.name != "filter_us":
+                assert getattr(fast.trace, f.name).tobytes() == getattr(slow.trace, f.name).tobytes(), (scn.name, f.name)
+    assert sum(settled) > 500 and not all(settled), (sum(settled), len(settled))
+
+
+def _settling(decide, log, *args):
+    """``decide(*args)``, logging whether it settled the tick."""
+    from c3bf_mj import row_kernel
+
+    code = decide(*args)
+    log.append(code != row_kernel.PYTHON)
+    return code
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
