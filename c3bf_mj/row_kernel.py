@@ -257,14 +257,14 @@ _relaxed, _pymin, _pymax = qp2_kernel.relaxed, qp2_kernel._pymin, qp2_kernel._py
 
 
 @njit(cache=True)
-def decide(rows, level, r0, r1, box, E, w, two, speed, start, stop, evading, out, row_active):
+def decide(rows, level, r0, r1, box, E, w, two, speed, start, sensed, evading, out, active):
     """``SafetyLayer._decide`` of a tick whose ``screen`` found a row violated at clip(u_ref), for exact2
     with the slack policy: rows (7, R) as ``screen`` and the layer leave them (the first ``level.size``
     columns; ``level`` (n,) int8), u_ref = (r0, r1), ``box`` (lo0, hi0, lo1, hi1) and E its rows
     (``qp2.box_rows``), w the slack weight, ``two`` = 2.0 (see ``qp2_kernel._value``). Rows
-    ``[:speed]`` are the speed limits, ``[speed:start]`` the fixed rows, ``[start:stop]`` the sensed
-    obstacles' cones. SOLVED or SLACK (``qp2_kernel.relaxed``'s) with out = (u0, u1, slack,
-    limits_hold) and row_active (stop - start,) the cone rows binding at u; PYTHON where the QP is
+    ``[:speed]`` are the speed limits, ``[speed:start]`` the fixed rows, then one cone row per obstacle
+    ``sensed`` (k,) bool, in order. SOLVED or SLACK (``qp2_kernel.relaxed``'s) with out = (u0, u1, slack,
+    limits_hold) and ``active`` (k,) bool: the sensed obstacles whose cone row binds at u; PYTHON where the QP is
     not settled here (the filter's pre-check does not find the tick active, relaxed is UNDECIDED)
     or, with the guard on (``evading``), a backup row (level 1) is broken at u: the Python steps
     then decide the tick afresh. The same floats and decisions as ``SafetyFilter.solve`` and
@@ -290,6 +290,10 @@ def decide(rows, level, r0, r1, box, E, w, two, speed, start, stop, evading, out
         return PYTHON
     c0, c1 = _pymin(_pymax(r0, lo0), hi0), _pymin(_pymax(r1, lo1), hi1)  # SafetyFilter.clip
     hold, broken, nan = True, False, False
+    stop = start
+    for i in range(sensed.size):
+        stop += sensed[i]
+    binding = np.empty(n, dtype=np.bool_)
     for j in range(n):
         at_u = lg[j, 0] * v0 + lg[j, 1] * v1 + off[j]  # Rows.slack_at
         at_clip = lg[j, 0] * c0 + lg[j, 1] * c1 + off[j]
@@ -297,20 +301,23 @@ def decide(rows, level, r0, r1, box, E, w, two, speed, start, stop, evading, out
             hold = hold and at_clip >= 0.0
         elif j < start:
             hold = hold and at_clip >= -1e-9  # BINDING
-        elif j < stop:
-            row_active[j - start] = at_u <= 1e-9
+        binding[j] = at_u <= 1e-9
         if level[j] == 1:
             nan = nan or at_u != at_u
             broken = broken or at_u < -1e-9
     if evading and broken and not nan:  # (np.min of residuals with a NaN is NaN: not broken)
         return PYTHON
+    j = start
+    for i in range(sensed.size):
+        active[i] = sensed[i] and binding[j]
+        j += sensed[i]
     out[0], out[1], out[2], out[3] = v0, v1, slack, 1.0 if hold else 0.0
     return code
 
 
 def warm() -> None:
     """Compile (or load from the cache) the kernel of each built-in robot: one tick each, with the
-    obstacle arrays read-only, as ``ObstacleField.states`` and the tracker give them."""
+    obstacle arrays read-only, as ``ObstacleField.states`` and the tracker give them; and ``decide``."""
     from c3bf_mj.robots import ROBOT_KINDS
     from c3bf_mj.safety_layer import SafetyLayer
     from c3bf_mj.scenario import parse_scenario
@@ -330,3 +337,10 @@ def warm() -> None:
                    np.empty(1), np.empty((1, 2)), np.empty(1), np.empty(1, dtype=bool), np.empty(1),
                    np.empty((7, layer.qp.max_rows)),
                    *args)
+    from c3bf_mj.qp2 import box_rows
+
+    rows, level = np.zeros((7, 4)), np.zeros(1, dtype=np.int8)
+    rows[2, 0], rows[6, 0] = 1.0, -5.0  # u0 - 5 >= 0, violated in the box [-1, 1]^2
+    level.setflags(write=False)  # as the layer keeps them
+    decide(rows, level, 0.0, 0.0, np.array([-1.0, 1.0, -1.0, 1.0]), box_rows(-1.0, 1.0, -1.0, 1.0), 1e6, 2.0, 0, 0,
+           np.ones(1, dtype=bool), True, np.empty(4), np.empty(1, dtype=bool))

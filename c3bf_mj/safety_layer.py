@@ -308,20 +308,17 @@ class SafetyLayer:
         start = self._head_levels.size
         if verdict == _row_kernel.VIOLATED and self.qp.exact and self.qp._slack and safety_filter.COMPILED:
             t0 = time.perf_counter()
-            out, row_active = np.empty(4), np.empty(near, dtype=bool)
+            out, active = np.empty(4), np.empty(k, dtype=bool)
             code = _row_kernel.decide(rows, level, float(u_ref[0]), float(u_ref[1]), args[1], self.qp._box_rows,
-                                      self.qp.slack_weight, 2.0, start - self.fixed.count, start, start + near,
-                                      self.evade is not None, out, row_active)
+                                      self.qp.slack_weight, 2.0, start - self.fixed.count, start, sensed,
+                                      self.evade is not None, out, active)
             if code != _row_kernel.PYTHON:  # settled compiled: _decide's result, float for float
                 if self.evade is not None:
                     self.evade.reset()
                 u0, u1, slack, hold = out.tolist()
                 res = FilterResult(np.array((u0, u1)), True, Status.SOLVED if code == _row_kernel.SOLVED else Status.SLACK,
                                    slack, (time.perf_counter() - t0) * 1e6)
-                row_offset, active = self._no_row, self._none
-                if near:
-                    row_offset, active = np.full(k, np.nan), np.zeros(k, dtype=bool)
-                    row_offset[sensed], active[sensed] = rows[6, start:start + near], row_active
+                # (the screen's row offsets are the cone rows' b, NaN where not sensed: _decide's row_offset)
                 return _Decision(res, h, lg_norm, inside, row_offset, active, hold == 1.0)
         return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, self._kernel_rows(rows, level),
                             start)
