@@ -380,17 +380,17 @@ class SafetyLayer:
         sensed obstacle (and after them the backup's); h, lg_norm, inside (k,) per obstacle."""
         res = self.qp.solve(u_ref, stacked, lambda: model.brake_input(x_hat, self.dt))  # only if the policy brakes
         near = int(np.count_nonzero(sensed)) if obs.count else 0
-        slack = _slack_at(stacked, res.u) if near or res.active else None  # each row's residual at u (k,)
+        slack = stacked.slack_at(res.u) if near or res.active else None  # each row's residual at u (k,)
         limits_hold = True
         if res.active:
-            at_clip = _slack_at(stacked, self.qp.clip(u_ref))
+            at_clip = stacked.slack_at(self.qp.clip(u_ref))
             speed = start - self.fixed.count
-            limits_hold = _all_at_least(at_clip[:speed], 0.0) and _all_at_least(at_clip[speed:start], -BINDING)
+            limits_hold = bool(np.all(at_clip[:speed] >= 0.0) and np.all(at_clip[speed:start] >= -BINDING))
         if self.evade is not None and res.active and _backup_broken(stacked, slack):
             move = self.evade(x_hat, t, obs, sensed)
             if move is not None:
                 res = res._replace(u=move[0], status=Status.EVASION)
-                slack = _slack_at(stacked, res.u)
+                slack = stacked.slack_at(res.u)
         elif self.evade is not None:
             self.evade.reset()
         row_offset, row_active = self._no_row, self._none
@@ -398,7 +398,7 @@ class SafetyLayer:
             k, stop = obs.count, start + near
             row_offset, row_active = np.full(k, np.nan), np.zeros(k, dtype=bool)
             row_offset[sensed] = stacked.offset[start:stop]
-            row_active[sensed] = np.asarray(slack[start:stop]) <= BINDING
+            row_active[sensed] = slack[start:stop] <= BINDING
         return _Decision(res, h, lg_norm, inside, row_offset, row_active, limits_hold)
 
 
@@ -421,27 +421,7 @@ def _row_tuples(rows: Rows) -> list[tuple]:
                     rows.inside.tolist(), rows.level.tolist()))
 
 
-def _slack_at(rows: Rows, u) -> np.ndarray | list[float]:
-    """``rows.slack_at(u)`` (k,); for a few rows of two inputs a list of the same floats (numpy costs
-    more than the arithmetic there)."""
-    if rows.count > SafetyFilter.SMALL or rows.lg.shape[1] != 2:
-        return rows.slack_at(u)
-    u0, u1 = (float(v) for v in u)
-    lg, offset = rows.scalar
-    return [a * u0 + c * u1 + b for (a, c), b in zip(lg, offset)]  # = matvec(lg, u) + offset
-
-
-def _all_at_least(values: np.ndarray | list[float], low: float) -> bool:
-    """Every value >= low (NaN fails), as ``np.all(values >= low)``."""
-    if isinstance(values, np.ndarray):
-        return bool(np.all(values >= low))
-    return all(v >= low for v in values)
-
-
-def _backup_broken(rows: Rows, slack: np.ndarray | list[float]) -> bool:
-    """Whether an input with residuals ``slack`` (k,) (``_slack_at``) violates a braking-backup row (level 1)."""
-    if isinstance(slack, np.ndarray):
-        b = rows.level == 1
-        return bool(b.any() and np.min(slack[b]) < -1e-9)
-    backup = [v for v, level in zip(slack, rows.level.tolist()) if level == 1]
-    return bool(backup) and not any(v != v for v in backup) and min(backup) < -1e-9  # np.min: NaN wins
+def _backup_broken(rows: Rows, slack: np.ndarray) -> bool:
+    """Whether an input with residuals ``slack`` (k,) (``rows.slack_at``) violates a braking-backup row (level 1)."""
+    b = rows.level == 1
+    return bool(b.any() and np.min(slack[b]) < -1e-9)
