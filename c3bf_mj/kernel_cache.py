@@ -14,10 +14,11 @@ import inspect
 from pathlib import Path
 
 
-def drop_stale_cache(kernel: str, modules) -> None:
+def drop_stale_cache(kernel: str, modules, also: str = "") -> None:
     """Drop ``kernel``'s (a module name of this package, e.g. "row_kernel") cached compiled
-    functions when the sources of ``modules`` (the kernel's own module among them) changed."""
-    sources = "".join(inspect.getsource(m) for m in modules)
+    functions when the sources of ``modules`` (the kernel's own module among them) changed, or
+    ``also`` (anything else the compiled code depends on, e.g. a C library's version)."""
+    sources = "".join(inspect.getsource(m) for m in modules) + also
     digest = hashlib.sha256(sources.encode()).hexdigest()
     cache = Path(__file__).parent / "__pycache__"
     stamp = cache / f"{kernel}.sources"

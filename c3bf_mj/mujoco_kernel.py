@@ -20,6 +20,7 @@ import os
 import sys
 
 import numpy as np
+import mujoco
 from numba import njit, types
 
 from c3bf_mj import clearance_kernel
@@ -28,8 +29,6 @@ from c3bf_mj.kernel_cache import drop_stale_cache
 
 def _library() -> ctypes.CDLL | None:
     """MuJoCo's C library as the bindings load it (the copy inside the ``mujoco`` package)."""
-    import mujoco
-
     here = os.path.dirname(mujoco.__file__)
     for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
         for path in sorted(glob.glob(os.path.join(here, pattern))):
@@ -40,7 +39,7 @@ def _library() -> ctypes.CDLL | None:
     return None
 
 
-_lib = _library()
+_lib, _version = _library(), mujoco.__version__
 _FUNCTIONS = ("mj_geomDistance", "mj_step", "mj_step1")
 AVAILABLE = _lib is not None and all(hasattr(_lib, name) for name in _FUNCTIONS)
 if AVAILABLE:
@@ -49,7 +48,7 @@ if AVAILABLE:
     for _name in _FUNCTIONS:
         llvm.add_symbol(_name, ctypes.cast(getattr(_lib, _name), ctypes.c_void_p).value)
 
-drop_stale_cache("mujoco_kernel", (clearance_kernel, sys.modules[__name__]))
+drop_stale_cache("mujoco_kernel", (clearance_kernel, sys.modules[__name__]), also=_version)  # a new libmujoco: recompile
 # mjtNum mj_geomDistance(const mjModel*, const mjData*, int geom1, int geom2, mjtNum distmax, mjtNum fromto[6]);
 # the pointers as machine integers (the same registers on every 64-bit ABI Numba targets)
 _geom_distance = types.ExternalFunction(
@@ -111,9 +110,7 @@ def measure(model, data, mocap_pos, linear, t, xpos, pairs, reach, starts, low, 
 
 
 def warm() -> None:
-    """Compile (or load from the cache) both kernels, on a model of two spheres."""
-    import mujoco
-
+    """Compile (or load from the cache) the kernels, on a model of two spheres."""
     m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size="0.1"/><body mocap="true" pos="1 0 0">'
                                        '<geom size="0.1"/></body></worldbody></mujoco>')
     d = mujoco.MjData(m)
