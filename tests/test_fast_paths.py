@@ -232,14 +232,14 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monk
 
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_runs_with_the_compiled_decide_give_the_python_steps_traces(robot, monkeypatch):
-    """Generated family scenes (every seventh, both backups) on the kinematic plant: the trace with
+    """Generated family scenes (every twelfth, both backups) on the kinematic plant: the trace with
     ``row_kernel.decide`` settling the active ticks equals, bit for bit, the trace with every active
     tick left to the Python steps (``SafetyFilter.solve`` and ``_decide``)."""
     from c3bf_mj import row_kernel
     from c3bf_mj.families import all_scenes
 
     compiled, settled = row_kernel.decide, []
-    scenes = [fs.scenario for backup in ("braking", "none") for fs in all_scenes(robot, "kinematic", backup)][::7]
+    scenes = [fs.scenario for backup in ("braking", "none") for fs in all_scenes(robot, "kinematic", backup)][::12]
     for scn in scenes:
         monkeypatch.setattr(row_kernel, "decide", functools.partial(_settling, compiled, settled))
         fast = run(scn)

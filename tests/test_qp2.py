@@ -67,10 +67,13 @@ def _brute_force(lo, hi, r, S, sb, H, hb):
                         u = u0 + d * (d @ (p - Q @ u0)) / (d @ Q @ d)
                     else:
                         u = np.linalg.solve(Q, p)
-                    mu = np.linalg.lstsq(At.T, Q @ u - p, rcond=None)[0] if nt else np.zeros(0)
-                    if mu.size and mu.min() < -1e-9 * (1.0 + np.abs(mu).max()):
-                        continue
                     if (A @ u + c).min() < -1e-9:
+                        continue
+                    if nt == 2:
+                        mu = np.linalg.solve(At.T, Q @ u - p)
+                    else:  # Q u - p = a mu along the line's normal (nothing at the unconstrained minimum)
+                        mu = np.array([At[0] @ (Q @ u - p) / (At[0] @ At[0])]) if nt else np.zeros(0)
+                    if mu.size and mu.min() < -1e-9 * (1.0 + np.abs(mu).max()):
                         continue
                     f = _objective(u, r, S, sb)
                     if f < best_f:
