@@ -228,7 +228,7 @@ class SafetyLayer:
                 sensed = np.sqrt(dx * dx + dy * dy) <= self.radius
             else:
                 sensed = np.array([math.sqrt((cx - px) * (cx - px) + (cy - py) * (cy - py)) <= self.radius
-                                   for cx, cy in obs.scalar[0]], dtype=bool)
+                                   for cx, cy in obs.c.tolist()], dtype=bool)
         else:
             p_ref, _ = model.reference_point(x_hat)
             v_ref = None
