@@ -290,9 +290,6 @@ def decide(rows, level, r0, r1, box, E, w, two, speed, start, sensed, evading, o
         return PYTHON
     c0, c1 = _pymin(_pymax(r0, lo0), hi0), _pymin(_pymax(r1, lo1), hi1)  # SafetyFilter.clip
     hold, broken, nan = True, False, False
-    stop = start
-    for i in range(sensed.size):
-        stop += sensed[i]
     binding = np.empty(n, dtype=np.bool_)
     for j in range(n):
         at_u = lg[j, 0] * v0 + lg[j, 1] * v1 + off[j]  # Rows.slack_at

@@ -111,6 +111,10 @@ class MujocoPlant(Plant):
         self._pair_list = pairs
         self._pair_spans = list(zip(self._pair_starts[:-1].tolist(), self._pair_starts[1:].tolist()))  # per obstacle
         self._check_steps = True
+        self._fromto = np.zeros(6)
+        # mujoco_kernel.clearances' run-constant arguments (and its scratch), after the geom positions
+        self._pair_args = (self._pair_geoms, self._pair_reach, self._pair_starts, self._pair_low, self._pair_order,
+                           self._fromto, DIST_MAX, SPHERE_SLACK)
         self.sensor = {n: slice(m.sensor(n).adr[0], m.sensor(n).adr[0] + m.sensor(n).dim[0])
                        for n in ("chassis_pos", "chassis_quat", "chassis_linvel", "chassis_gyro")}
         self._vel_adr, self._gyro_adr = self.sensor["chassis_linvel"].start, self.sensor["chassis_gyro"].start
@@ -118,7 +122,6 @@ class MujocoPlant(Plant):
         # the drive is tuned on the nominal model (its wheel radius, track and mass)
         self.drive = spec.vehicle.make_drive(self.nominal_m, spec, model)
         self._sensors_to_state = spec.vehicle.state_from_sensors
-        self._fromto = np.zeros(6)
         self.step_log: list | None = None
         self._contacts = 0
         self._measured = False  # measure(t) runs mj_step1; apply completes that step (Plant contract)
@@ -176,8 +179,7 @@ class MujocoPlant(Plant):
         if self._compiled():  # the three steps below in one compiled call
             d, clearance = self.d, np.empty(len(self._pair_spans))
             _kernel.measure(self.m._address, d._address, d.mocap_pos, self._linear_rows, t, d.geom_xpos,
-                            self._pair_geoms, self._pair_reach, self._pair_starts, self._pair_low, self._pair_order,
-                            self._fromto, DIST_MAX, SPHERE_SLACK, clearance)
+                            *self._pair_args, clearance)
         else:
             self._pose_obstacles(t)
             self.mj.mj_step1(self.m, self.d)
@@ -196,9 +198,7 @@ class MujocoPlant(Plant):
         d = self.d
         if _kernel.AVAILABLE and COMPILED:  # the loop below in one compiled call, the same floats
             out = np.empty(len(self._pair_spans))
-            _kernel.clearances(self.m._address, d._address, d.geom_xpos, self._pair_geoms, self._pair_reach,
-                               self._pair_starts, self._pair_low, self._pair_order, self._fromto, DIST_MAX,
-                               SPHERE_SLACK, out)
+            _kernel.clearances(self.m._address, d._address, d.geom_xpos, *self._pair_args, out)
             return out
         _kernel.clearance_kernel.pair_bounds(d.geom_xpos, self._pair_geoms, self._pair_reach, self._pair_starts,
                                              self._pair_low, self._pair_order)
