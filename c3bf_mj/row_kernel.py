@@ -42,9 +42,12 @@ _pm_kin = _compile(point_mass.kinematics_floats)
 def layer_args(layer) -> tuple | None:
     """(screen, its run-constant arguments) for a ``SafetyLayer``, or None when its model, obstacle
     barrier or backup is not one the kernel computes (then the Python path runs). ``screen(x, r0,
-    r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)`` is the float path of one tick:
-    x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding radii rad (k,),
-    sensed (k,) bool. It writes h (k,), Lg h (k, 2), its norm (k,), inside (k,) bool (and sensed), the row
+    r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r, known, pv, v_rel, *args)`` is the
+    float path of one tick: x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding
+    radii rad (k,), sensed (k,) bool. With sense_r >= 0 (m) it first writes sensed itself, as
+    ``SafetyLayer._sense``: within sense_r of the reference point, and ``known`` (k,) bool. It writes
+    pv (6,): the reference point (2,) m, its velocity (2,) m/s and clip(u_ref) to the box (2,); v_rel (k, 2),
+    each c' less that velocity; h (k,), Lg h (k, 2), its norm (k,), inside (k,) bool (and sensed), the row
     offsets (k,), NaN where not sensed, and every row of the tick into rows (7, R) (see ``_row``;
     the fixed rows' places left to the caller), and returns the verdict. Only the verdict is returned:
     boxing an array calls back into Python, where a signal's handler could raise inside the
@@ -77,18 +80,21 @@ def layer_args(layer) -> tuple | None:
 
 # one entry per model, so that a run compiles (or loads) only its own model's kernel
 @njit(cache=True)
-def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, l, *args):
-    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)
+def _screen_unicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r, known, pv, v_rel, l, *args):
+    return _screen(_unicycle_kin(x, l), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r,
+                   known, pv, v_rel, *args)
 
 
 @njit(cache=True)
-def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, l_r, *args):
-    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)
+def _screen_bicycle(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r, known, pv, v_rel, l_r, *args):
+    return _screen(_bicycle_kin(x, l_r), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r,
+                   known, pv, v_rel, *args)
 
 
 @njit(cache=True)
-def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, heading, *args):
-    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, *args)
+def _screen_point_mass(x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r, known, pv, v_rel, heading, *args):
+    return _screen(_pm_kin(x, heading), x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r,
+                   known, pv, v_rel, *args)
 
 
 _ENTRIES = {_UNICYCLE: _screen_unicycle, _BICYCLE: _screen_bicycle, _POINT_MASS: _screen_point_mass}
@@ -104,8 +110,9 @@ def _dot(a, b):
 
 
 @njit(cache=True)
-def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, box, cone_p, brake_inside, backup_on,
-            backup_p, ti, wi, speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg, fixed_b, filtered):
+def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset, rows, sense_r, known, pv, v_rel, box,
+            cone_p, brake_inside, backup_on, backup_p, ti, wi, speed_index, speed_lo, speed_hi, speed_gamma, fixed_lg,
+            fixed_b, filtered):
     p, Jp, v, Jv, vt, Jvt, f, g, pose = kin
     px, py = p
     vx, vy = v
@@ -113,6 +120,15 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset,
     Jv0, Jv1 = Jv
     g0, g1 = g
     k = c.shape[0]
+    lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
+    u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)  # clip(u_ref): SafetyFilter.clip's min(max())
+    u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
+    pv[0], pv[1], pv[2], pv[3], pv[4], pv[5] = px, py, vx, vy, u0, u1
+    for i in range(k):
+        v_rel[i, 0], v_rel[i, 1] = cd[i, 0] - vx, cd[i, 1] - vy
+        if sense_r >= 0.0:  # SafetyLayer._sense: the distance in the same operations
+            dx, dy = c[i, 0] - px, c[i, 1] - py
+            sensed[i] = math.sqrt(dx * dx + dy * dy) <= sense_r and known[i]
     # the cone (CollisionCone.scalar_terms) for every obstacle
     rr, mg, ie2, ve2, gamma, inside_gamma = cone_p[0], cone_p[1], cone_p[2], cone_p[3], cone_p[4], cone_p[5]
     pf0, pf1, vf0, vf1 = _dot(Jp0, f), _dot(Jp1, f), _dot(Jv0, f), _dot(Jv1, f)
@@ -130,11 +146,8 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset,
         inside[i] = ins and sensed[i]
     if not filtered:
         return UNFILTERED
-    # clip(u_ref) and the residuals of SafetyFilter.holds_at_clip, in the rows' order: speed limits
+    # the residuals of SafetyFilter.holds_at_clip at clip(u_ref), in the rows' order: speed limits
     # (upper, then lower), the fixed rows, the sensed obstacles' cones, then their backups
-    lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
-    u0 = lo0 if r0 < lo0 else (hi0 if r0 > hi0 else r0)
-    u1 = lo1 if r1 < lo1 else (hi1 if r1 > hi1 else r1)
     total, worst, nr = 0.0, np.inf, 0
     for j in range(speed_index.size):  # SpeedLimits.scalar_rows: hi - x_i >= 0
         i = speed_index[j]
@@ -332,7 +345,7 @@ def warm() -> None:
             screen, args = layer._screen
             screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool),
                    np.empty(1), np.empty((1, 2)), np.empty(1), np.empty(1, dtype=bool), np.empty(1),
-                   np.empty((7, layer.qp.max_rows)),
+                   np.empty((7, layer.qp.max_rows)), -1.0, np.ones(1, dtype=bool), np.empty(6), np.empty((1, 2)),
                    *args)
     from c3bf_mj.qp2 import box_rows
 

@@ -130,6 +130,7 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5, *,
     sink.start(scn, spec, tr)
     every = max(int(round(chunk_s * scn.control_hz)), 1)
     sent, instants, done, error = 0, 0, 0, None
+    records: list = []  # the TickRecords of ticks sent, sent + 1, ...: stored a chunk at a time
     wall0 = time.perf_counter()
     try:
         for i in range(ticks):
@@ -137,11 +138,13 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5, *,
             x = _record_instant(tr, i, t, plant, field)
             instants = i + 1
             x_hat = estimate(x)
-            record = layer.tick(t, x, x_hat, controller(x_hat, t))
-            tr.store(i, record)
+            record = layer.tick(t, x, x_hat, np.array(controller(x_hat, t), dtype=float))  # (a copy: kept a while)
+            records.append(record)
             plant.apply(actuate.push(record.u), t, dt, x_hat)
             done = i + 1
             if done % every == 0 and done < ticks:
+                tr.store_rows(sent, records)
+                records.clear()
                 sink.chunk(tr, sent, done)
                 sent = done
         _record_instant(tr, ticks, ticks * dt, plant, field)
@@ -156,6 +159,7 @@ def run(scn: Scenario, sink: TraceSink | None = None, chunk_s: float = 0.5, *,
                 pass
         done = max(min(done, instants - 1), 0)
         tr = tr.truncated(done)
+    tr.store_rows(sent, records[:max(done - sent, 0)])  # (a tick interrupted after its record is not done)
     wall = time.perf_counter() - wall0
     sink.chunk(tr, sent, done + 1)
     summary = summarize(scn, spec, model, tr, wall, field)

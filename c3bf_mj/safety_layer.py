@@ -124,9 +124,9 @@ class _Sensed(NamedTuple):
     obs: ObstacleStates  # as the barrier sees them (radii grown by the margin policy)
     sensed: np.ndarray  # (k,) bool
     sigma: np.ndarray  # (k,) m
-    kin: object  # model.kinematics(x_hat) on the float path, else None
-    p_ref: object  # (2,) m, the reference point of x_hat
-    v_ref: object  # (2,) m/s, its velocity
+    kin: object  # model.kinematics(x_hat) on the Python float path, else None
+    apex: np.ndarray  # (2,) m, the reference point of x_hat
+    v_rel: np.ndarray  # (k, 2) m/s, each measured c' less the reference point's velocity
 
 
 class _Decision(NamedTuple):
@@ -181,6 +181,8 @@ class SafetyLayer:
                                                         dtype=np.int8), fx.level])
             self._fixed_block = np.vstack([fx.h, fx.lf, fx.lg.T, fx.gamma, fx.inside, fx.offset])  # as ``_row``
             self._levels: dict[int, np.ndarray] = {}  # the rows' levels by the count of sensed obstacles
+        # the kernel senses too (``_sense``'s numbers) unless the margin policy grows the radii first
+        self._fused = self._screen is not None and not self.robust
         self._cone_r = None  # the cone radii while they do not change (no margin policy)
         self._no_row = _frozen(np.full(k, np.nan))
         self._none = _frozen(np.zeros(k, dtype=bool))
@@ -188,11 +190,14 @@ class SafetyLayer:
     def tick(self, t: float, x: np.ndarray, x_hat: np.ndarray, u_ref: np.ndarray) -> TickRecord:
         """Sense the obstacles at t (s), build the rows at x_hat (n,), filter u_ref (m,)."""
         t0 = time.perf_counter()
-        s = self._sense(t, x_hat)
-        if self.scalar:
-            d = self._scalar(self.model, s.kin, s.obs, s.sensed, x_hat, u_ref, t)
+        if self._fused:
+            s, d = self._sensed_and_screened(t, x_hat, u_ref)
         else:
-            d = self._array(self.model, s.obs, s.sensed, x_hat, u_ref, t)
+            s = self._sense(t, x_hat)
+            if self.scalar:
+                d = self._scalar(self.model, s.kin, s.obs, s.sensed, x_hat, u_ref, t)
+            else:
+                d = self._array(self.model, s.obs, s.sensed, x_hat, u_ref, t)
         if self.evade is not None and self.k and d.res.status != Status.EVASION:  # moving obstacles: a verified way out
             if d.res.status.infeasible or _engages(d.h, s.sensed):
                 engaged = np.full(self.k, True) if d.res.status.infeasible else np.asarray(d.h) < 0.0
@@ -210,8 +215,8 @@ class SafetyLayer:
         return TickRecord(
             t=t, x=x, x_hat=x_hat, u_ref=u_ref, u=res.u, active=res.active, status=res.status, slack=res.slack,
             h=d.h, h_true=h_true, lg_norm=d.lg_norm, sensed=s.sensed, inside=d.inside, row_offset=d.row_offset,
-            row_active=d.row_active, limits_hold=d.limits_hold, apex=np.array(s.p_ref, dtype=float),
-            cone_r=self._radii(obs), v_rel=obs.cd - np.asarray(s.v_ref), obstacle_c_hat=obs.c, obstacle_cd_hat=obs.cd,
+            row_active=d.row_active, limits_hold=d.limits_hold, apex=s.apex,
+            cone_r=self._radii(obs), v_rel=s.v_rel, obstacle_c_hat=obs.c, obstacle_cd_hat=obs.cd,
             obstacle_sigma=s.sigma, filter_us=filter_us)
 
     def _sense(self, t: float, x_hat: np.ndarray) -> _Sensed:
@@ -242,7 +247,18 @@ class SafetyLayer:
             obs = inflate(obs, self.scn, sigma, p_ref, v_ref)
         if v_ref is None:
             v_ref = model.reference_velocity(x_hat)[0]
-        return _Sensed(measured, obs, sensed, sigma, kin, p_ref, v_ref)
+        return _Sensed(measured, obs, sensed, sigma, kin, np.array(p_ref, dtype=float), obs.cd - np.asarray(v_ref))
+
+    def _sensed_and_screened(self, t: float, x_hat: np.ndarray, u_ref: np.ndarray) -> tuple[_Sensed, _Decision]:
+        """``_sense`` and then ``_scalar``, the sensing inside ``row_kernel.screen``: the same numbers
+        (where no margin policy grows the radii)."""
+        perceive = self.perceive
+        obs = perceive(t)
+        k = obs.count
+        sensed, pv, v_rel = np.empty(k, dtype=bool), np.empty(6), np.empty((k, 2))
+        d = self._screened(self.model, obs, sensed, x_hat, u_ref, t, (pv, v_rel))
+        sigma = perceive.sigma.copy() if perceive.tracking else perceive.sigma
+        return _Sensed(obs, obs, sensed, sigma, None, pv[:2], v_rel), d
 
     def _radii(self, obs: ObstacleStates) -> np.ndarray:
         """Each cone's radius (k,) m (NaN without a cone); constant without a margin policy."""
@@ -291,18 +307,23 @@ class SafetyLayer:
             return self._held(u_ref, h, lg_norm, inside, row_offset)
         return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, Rows.from_scalar(rows, model.m), start)
 
-    def _screened(self, model, obs, sensed, x_hat, u_ref, t) -> _Decision:
-        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers."""
+    def _screened(self, model, obs, sensed, x_hat, u_ref, t, sense=None) -> _Decision:
+        """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers. ``sense``: None, or
+        (pv (6,), v_rel (k, 2)) for the kernel to sense into ``sensed`` (k,) and write those too."""
         screen, args = self._screen
         k = obs.count
         h, lg, lg_norm, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k), np.empty(k, dtype=bool), np.empty(k)
         rows = np.empty((7, self.qp.max_rows))
+        pv, v_rel = (np.empty(6), np.empty((k, 2))) if sense is None else sense
         verdict = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd, obs.radius, sensed,
-                         h, lg, lg_norm, inside, row_offset, rows, *args)  # lg_norm: CPython's hypot, as ``_scalar``
+                         h, lg, lg_norm, inside, row_offset, rows, -1.0 if sense is None else self.radius,
+                         self.perceive.known, pv, v_rel, *args)  # lg_norm: CPython's hypot, as ``_scalar``
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
-        if verdict == _row_kernel.HOLDS:
-            return self._held(u_ref, h, lg_norm, inside, row_offset)
+        if verdict == _row_kernel.HOLDS:  # clip(u_ref) = pv[4:]: SafetyFilter.clip's floats
+            if self.evade is not None:
+                self.evade.reset()
+            return self._untouched(pv[4:], h, lg_norm, inside, row_offset)
         near = int(np.count_nonzero(sensed))
         level = self._complete(rows, near)
         start = self._head_levels.size

@@ -13,6 +13,13 @@ from pathlib import Path
 import numpy as np
 
 
+#: the TickRecord fields ``Trace.store_rows`` writes: the first _OBSTACLE_FREE have no obstacle axis
+_TICK_COLUMNS = ("x_hat", "u_ref", "u", "active", "status", "slack", "filter_us", "sensed", "apex", "limits_hold",
+                 "h", "h_true", "lg_norm", "inside", "row_offset", "row_active", "cone_r", "v_rel", "obstacle_c_hat",
+                 "obstacle_cd_hat", "obstacle_sigma")
+_OBSTACLE_FREE = 10
+
+
 @dataclass
 class Trace:
     t: np.ndarray  # (T,) s
@@ -81,15 +88,17 @@ class Trace:
     def store(self, i: int, rec) -> None:
         """Tick i's columns from its :class:`~c3bf_mj.safety_layer.TickRecord` (t and x are the
         instant's, written when the plant is measured)."""
-        self.x_hat[i], self.u_ref[i], self.u[i] = rec.x_hat, rec.u_ref, rec.u
-        self.active[i], self.status[i], self.slack[i], self.filter_us[i] = rec.active, rec.status, rec.slack, rec.filter_us
-        self.sensed[i], self.apex[i], self.limits_hold[i] = rec.sensed, rec.apex, rec.limits_hold
-        if self.h.shape[1]:
-            self.h[i], self.h_true[i], self.lg_norm[i], self.inside[i] = rec.h, rec.h_true, rec.lg_norm, rec.inside
-            self.row_offset[i], self.row_active[i], self.cone_r[i], self.v_rel[i] = (rec.row_offset, rec.row_active,
-                                                                                   rec.cone_r, rec.v_rel)
-            self.obstacle_c_hat[i], self.obstacle_cd_hat[i] = rec.obstacle_c_hat, rec.obstacle_cd_hat
-            self.obstacle_sigma[i] = rec.obstacle_sigma
+        self.store_rows(i, [rec])
+
+    def store_rows(self, start: int, recs: list) -> None:
+        """Ticks start, start + 1, ... from their TickRecords, column by column (one numpy call a
+        column for the lot: the loop keeps a chunk's records and stores them before the sink reads)."""
+        if not recs:
+            return
+        stop = start + len(recs)
+        cols = dict(zip(recs[0]._fields, zip(*recs)))
+        for name in _TICK_COLUMNS if self.h.shape[1] else _TICK_COLUMNS[:_OBSTACLE_FREE]:
+            getattr(self, name)[start:stop] = cols[name]
 
     def first_contact(self) -> tuple[int, int] | None:
         """(instant, obstacle index) of the first instant whose physics steps saw contact (the

@@ -96,3 +96,41 @@ def test_an_interrupted_run_is_incomplete():
     s = run(_scene(), _Interrupt()).summary
     assert s["complete"] is False and s["outcome"] == "incomplete"
 
+
+
+@pytest.mark.parametrize("when", ["controller", "sink"])
+def test_a_run_ended_by_an_exception_keeps_every_tick_it_finished(when):
+    """The loop stores a chunk's tick records at a time: a run ended mid-chunk (a reference that raises
+    at tick 437) or at a chunk's end (a sink that raises) keeps, column for column, the ticks of the
+    uninterrupted run up to there, and no tick past them."""
+    from dataclasses import fields
+
+    import numpy as np
+
+    from c3bf_mj.runner import make_controller
+    from c3bf_mj.trace import Trace
+
+    scn = _dead_ahead()
+    full = run(scn).trace
+    spec = scn.robot_spec()
+    control = make_controller(scn, spec.control_model(heading=scn.initial.theta))
+    calls = {"n": 0}
+
+    def reference(x_hat, t):
+        calls["n"] += 1
+        if calls["n"] == 438 and when == "controller":
+            raise RuntimeError("reference broke")
+        return control(x_hat, t)
+
+    class Breaks(TraceSink):
+        def chunk(self, trace, start, stop):
+            if stop == 450 and when == "sink":
+                raise RuntimeError("sink broke")
+
+    res = run(scn, Breaks(), reference=reference)
+    kept = 437 if when == "controller" else 450
+    assert res.summary["complete"] is False and res.trace.u.shape[0] == kept
+    for f in fields(Trace):
+        if f.name != "filter_us":
+            got, want = getattr(res.trace, f.name), getattr(full, f.name)
+            np.testing.assert_array_equal(got, want[:got.shape[0]], err_msg=f.name)

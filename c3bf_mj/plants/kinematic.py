@@ -40,4 +40,4 @@ class KinematicPlant(Plant):
 
     def measure(self, t):
         d = self.clearance(self.x, t)
-        return Measurement(d, int(d.size > 0 and d.min() < 0.0))
+        return Measurement(d, int(any(v < 0.0 for v in d.tolist())))  # (= d.min() < 0: no NaN in d)

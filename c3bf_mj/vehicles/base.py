@@ -8,6 +8,7 @@ u (m,) its input. The MuJoCo methods follow the ``models/`` conventions (docs/ap
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 
@@ -105,7 +106,7 @@ class Vehicle(ABC):
         a = spec.root_qposadr[0]
         px, py, th = pose
         q[a : a + 2] = px, py
-        q[a + 3 : a + 7] = np.cos(th / 2), 0.0, 0.0, np.sin(th / 2)
+        q[a + 3 : a + 7] = math.cos(th / 2), 0.0, 0.0, math.sin(th / 2)  # libm (numpy gave the same floats on 1e6 draws)
 
     def read_pose(self, q: np.ndarray, spec: RobotSpec) -> tuple[float, float, float]:
         """The pose (x, y, theta) written in qpos q (nq,) (the yaw of a quaternion about z)."""
@@ -151,9 +152,9 @@ class Vehicle(ABC):
 
 
 def yaw_of(quat) -> float:
-    """Yaw (rad) of a unit quaternion (w, x, y, z)."""
+    """Yaw (rad) of a unit quaternion (w, x, y, z), by libm's atan2 (numpy's gave the same floats on 1e6 draws)."""
     w, qx, qy, qz = quat
-    return np.arctan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    return math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
 
 
 def joint_qposadr(model, joints: tuple[str, ...], robot: str) -> tuple[int, ...]:
