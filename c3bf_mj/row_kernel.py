@@ -277,11 +277,11 @@ def decide(rows, level, r0, r1, box, E, w, two, speed, start, sensed, evading, o
     (``qp2.box_rows``), w the slack weight, ``two`` = 2.0 (see ``qp2_kernel._value``). Rows
     ``[:speed]`` are the speed limits, ``[speed:start]`` the fixed rows, then one cone row per obstacle
     ``sensed`` (k,) bool, in order. SOLVED or SLACK (``qp2_kernel.relaxed``'s) with out = (u0, u1, slack,
-    limits_hold) and ``active`` (k,) bool: the sensed obstacles whose cone row binds at u; PYTHON where the QP is
-    not settled here (the filter's pre-check does not find the tick active, relaxed is UNDECIDED)
-    or, with the guard on (``evading``), a backup row (level 1) is broken at u: the Python steps
-    then decide the tick afresh. The same floats and decisions as ``SafetyFilter.solve`` and
-    ``_decide``."""
+    limits_hold, broken) and ``active`` (k,) bool: the sensed obstacles whose cone row binds at u; broken is
+    1.0 where, with the evasion on (``evading``), a backup row (level 1) is broken at u (then ``_decide``
+    asks the evasion), else 0.0. PYTHON where the QP is not settled here (the filter's pre-check does not
+    find the tick active, relaxed is UNDECIDED): the Python steps then decide the tick afresh. The same
+    floats and decisions as ``SafetyFilter.solve`` and ``_decide``."""
     n = level.size
     off = rows[6, :n]
     lo0, hi0, lo1, hi1 = box[0], box[1], box[2], box[3]
@@ -315,13 +315,12 @@ def decide(rows, level, r0, r1, box, E, w, two, speed, start, sensed, evading, o
         if level[j] == 1:
             nan = nan or at_u != at_u
             broken = broken or at_u < -1e-9
-    if evading and broken and not nan:  # (np.min of residuals with a NaN is NaN: not broken)
-        return PYTHON
     j = start
     for i in range(sensed.size):
         active[i] = sensed[i] and binding[j]
         j += sensed[i]
     out[0], out[1], out[2], out[3] = v0, v1, slack, 1.0 if hold else 0.0
+    out[4] = 1.0 if evading and broken and not nan else 0.0  # (np.min of residuals with a NaN is NaN: not broken)
     return code
 
 
@@ -353,4 +352,4 @@ def warm() -> None:
     rows[2, 0], rows[6, 0] = 1.0, -5.0  # u0 - 5 >= 0, violated in the box [-1, 1]^2
     level.setflags(write=False)  # as the layer keeps them
     decide(rows, level, 0.0, 0.0, np.array([-1.0, 1.0, -1.0, 1.0]), box_rows(-1.0, 1.0, -1.0, 1.0), 1e6, 2.0, 0, 0,
-           np.ones(1, dtype=bool), True, np.empty(4), np.empty(1, dtype=bool))
+           np.ones(1, dtype=bool), True, np.empty(5), np.empty(1, dtype=bool))

@@ -329,16 +329,21 @@ class SafetyLayer:
         start = self._head_levels.size
         if verdict == _row_kernel.VIOLATED and self.qp.exact and self.qp._slack and safety_filter.COMPILED:
             t0 = time.perf_counter()
-            out, active = np.empty(4), np.empty(k, dtype=bool)
+            out, active = np.empty(5), np.empty(k, dtype=bool)
             code = _row_kernel.decide(rows, level, float(u_ref[0]), float(u_ref[1]), args[1], self.qp._box_rows,
                                       self.qp.slack_weight, 2.0, start - self.fixed.count, start, sensed,
                                       self.evade is not None, out, active)
             if code != _row_kernel.PYTHON:  # settled compiled: _decide's result, float for float
-                if self.evade is not None:
-                    self.evade.reset()
-                u0, u1, slack, hold = out.tolist()
+                u0, u1, slack, hold, broken = out.tolist()
                 res = FilterResult(np.array((u0, u1)), True, Status.SOLVED if code == _row_kernel.SOLVED else Status.SLACK,
                                    slack, (time.perf_counter() - t0) * 1e6)
+                if broken:  # as _decide: a backup row is broken at u*, the evasion is asked
+                    move = self.evade(x_hat, t, obs, sensed)
+                    if move is not None:
+                        res = res._replace(u=move[0], status=Status.EVASION)
+                        active = self._row_active(sensed, self._kernel_rows(rows, level).slack_at(res.u), start)
+                elif self.evade is not None:
+                    self.evade.reset()
                 # (the screen's row offsets are the cone rows' b, NaN where not sensed: _decide's row_offset)
                 return _Decision(res, h, lg_norm, inside, row_offset, active, hold == 1.0)
         return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, self._kernel_rows(rows, level),
@@ -416,11 +421,17 @@ class SafetyLayer:
             self.evade.reset()
         row_offset, row_active = self._no_row, self._none
         if near:
-            k, stop = obs.count, start + near
-            row_offset, row_active = np.full(k, np.nan), np.zeros(k, dtype=bool)
-            row_offset[sensed] = stacked.offset[start:stop]
-            row_active[sensed] = slack[start:stop] <= BINDING
+            row_offset = np.full(obs.count, np.nan)
+            row_offset[sensed] = stacked.offset[start:start + near]
+            row_active = self._row_active(sensed, slack, start)
         return _Decision(res, h, lg_norm, inside, row_offset, row_active, limits_hold)
+
+    def _row_active(self, sensed: np.ndarray, slack: np.ndarray, start: int) -> np.ndarray:
+        """(k,) bool: the sensed obstacles whose row (one each from ``start``, in order) has a residual
+        ``slack`` at or below BINDING."""
+        active = np.zeros(sensed.size, dtype=bool)
+        active[sensed] = slack[start:start + int(np.count_nonzero(sensed))] <= BINDING
+        return active
 
 
 def _engages(h: np.ndarray, sensed: np.ndarray) -> bool:

@@ -9,6 +9,7 @@ with ``filter.solver: piqp`` (the same summary as the default exact2).
 
 from __future__ import annotations
 
+import collections
 import functools
 import itertools
 from dataclasses import fields
@@ -189,14 +190,15 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monk
 
     def counted(*args):
         code = compiled(*args)
-        seen["compiled decide" if code != row_kernel.PYTHON else "decide in Python"] += 1
+        if code != row_kernel.PYTHON:  # settled; out[4]: a backup row broken, the evasion asked
+            seen["compiled decide, evasion asked" if args[-2][4] else "compiled decide"] += 1
         return code
 
     monkeypatch.setattr(SafetyLayer, "_decide", recording)
     monkeypatch.setattr(SafetyLayer, "_complete", completed)
     monkeypatch.setattr(row_kernel, "decide", counted)
     rng = np.random.default_rng(11)
-    seen = {"inactive": 0, "arrays": 0, "inside": 0, "compiled decide": 0, "decide in Python": 0}
+    seen = {"inactive": 0, "arrays": 0, "inside": 0, "compiled decide": 0, "compiled decide, evasion asked": 0}
     filters = (("c3bf", "braking"), ("c3bf", "none"), ("none", "none"))
     for (filter_type, backup), k in itertools.product(filters, (0, 1, 3, 6, 20)):
         layer = _layer(robot, filter_type, backup, k)  # rows sized for its field's k obstacles
@@ -228,13 +230,15 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monk
             seen["inactive" if not ref.res.active else "arrays"] += 1
             seen["inside"] += int(np.asarray(ref.inside).any())
     assert min(seen.values()) > 20, seen  # both paths, the inside rows and both ends of decide were exercised
+    # (decide's PYTHON answer leads to _decide, the path every tick of the reference layer takes)
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_runs_with_the_compiled_decide_give_the_python_steps_traces(robot, monkeypatch):
     """Generated family scenes (every twelfth, both backups) on the kinematic plant: the trace with
     ``row_kernel.decide`` settling the active ticks equals, bit for bit, the trace with every active
-    tick left to the Python steps (``SafetyFilter.solve`` and ``_decide``)."""
+    tick left to the Python steps (``SafetyFilter.solve`` and ``_decide``). Settled ticks with a backup
+    row broken (the evasion asked after the compiled QP) and without are both among them."""
     from c3bf_mj import row_kernel
     from c3bf_mj.families import all_scenes
 
@@ -248,15 +252,16 @@ def test_runs_with_the_compiled_decide_give_the_python_steps_traces(robot, monke
         for f in fields(fast.trace):
             if f.name != "filter_us":
                 assert getattr(fast.trace, f.name).tobytes() == getattr(slow.trace, f.name).tobytes(), (scn.name, f.name)
-    assert sum(settled) > 500 and not all(settled), (sum(settled), len(settled))
+    asked = sum(s == "evasion asked" for s in settled)
+    assert sum(s != "python" for s in settled) > 500 and asked > 5, (asked, collections.Counter(settled))
 
 
 def _settling(decide, log, *args):
-    """``decide(*args)``, logging whether it settled the tick."""
+    """``decide(*args)``, logging how it settled the tick: python, evasion asked or settled."""
     from c3bf_mj import row_kernel
 
     code = decide(*args)
-    log.append(code != row_kernel.PYTHON)
+    log.append("python" if code == row_kernel.PYTHON else "evasion asked" if args[-2][4] else "settled")
     return code
 
 
