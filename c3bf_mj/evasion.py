@@ -17,6 +17,8 @@ stands. The side is kept once chosen, so the robot does not dither.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from c3bf_mj.barriers import ObstacleStates
@@ -92,13 +94,10 @@ class Evasion:
         margin; only when neither u nor a fresh manoeuvre does is half of it (at least ``CLEAR``) enough.
         Every plan ends at rest, verified for good: a swerve turns into braking once the engaged
         obstacles have passed (the time is kept while the plan is), so the plan can be followed."""
-        if not (sensed & engaged).any():  # checked first: the common tick, no numpy beyond this
+        if not _moving_engaged(sensed, engaged, obs.cd):  # checked first: the common tick, in floats
             return self.idle()
         speeds = np.hypot(obs.cd[:, 0], obs.cd[:, 1])
         live = sensed & (speeds > 0.0)
-        if not (live & engaged).any():
-            self.plan = None
-            return None
         speed = norm(self.model.translational_velocity(x_hat)[0])
         p = np.array(self.model.pose(x_hat)[:2])
         rel = obs.c - p
@@ -139,7 +138,8 @@ class Evasion:
         return self._follow(x_hat, t, sensed)
 
     def idle(self) -> None:
-        """No sensed obstacle is engaged this tick: no plan is followed (the guard's first exit)."""
+        """No sensed obstacle is engaged this tick (or none of them moves): no plan is followed (the guard's
+        first exit)."""
         self.plan = None
 
     def _follow(self, x_hat: np.ndarray, t: float, sensed: np.ndarray) -> tuple[np.ndarray, str] | None:
@@ -214,6 +214,13 @@ class Evasion:
         px, py, th = self.model.pose(x)
         lateral = -np.sin(th) * (c[0] - px) + np.cos(th) * (c[1] - py)
         return "brake_right" if lateral > 0 else "brake_left"
+
+
+def _moving_engaged(sensed: np.ndarray, engaged: np.ndarray, cd: np.ndarray) -> bool:
+    """Whether an obstacle is sensed, engaged and moving (|c'| > 0); sensed, engaged (k,) bool, cd (k, 2) m/s."""
+    if sensed.size > 16:  # (CollisionCone.MANY: elementwise in numpy, the same answer)
+        return bool((sensed & engaged & (np.hypot(cd[:, 0], cd[:, 1]) > 0.0)).any())
+    return any(s and e and math.hypot(cx, cy) > 0.0 for s, e, (cx, cy) in zip(sensed.tolist(), engaged.tolist(), cd.tolist()))
 
 
 def _closest_approach(rel: np.ndarray, v: np.ndarray) -> np.ndarray:
