@@ -233,6 +233,40 @@ def test_the_compiled_float_path_gives_the_numbers_of_the_python_one(robot, monk
     # (decide's PYTHON answer leads to _decide, the path every tick of the reference layer takes)
 
 
+def test_decide_reads_a_diamond_row_within_1e_9_of_tight_as_holding():
+    """The UGV's coupled-input diamond rows at clip(u_ref) count as holding down to -1e-9 (``BINDING``),
+    in ``row_kernel.decide`` as in ``_decide``: u_ref is drawn on the diamond's edge scaled by 1 + d,
+    d within a few 1e-9 either side, on ticks where a cone row binds; limits_hold agrees tick for tick,
+    and ticks with a diamond row just below tight (-1e-9 <= residual < 0) holding are among them."""
+    from c3bf_mj import row_kernel
+
+    layer, python = _layer("diff_drive_4x4", "c3bf", "braking", 1), _layer("diff_drive_4x4", "c3bf", "braking", 1)
+    python._screen = None
+    model, rng = layer.model, np.random.default_rng(5)
+    a0, a1 = model.u_max.tolist()
+    lg, b = model.input_rows()
+    seen = collections.Counter()
+    for _ in range(600):
+        x = random_state(model, rng)
+        x[3], x[4] = rng.uniform(0.2, 0.9), rng.uniform(-0.5, 0.5)  # within the speed limits
+        p = np.array(model.pose(x)[:2])
+        heading = np.array([math.cos(x[2]), math.sin(x[2])])
+        obs = ObstacleStates((p + rng.uniform(0.9, 1.6) * heading)[None], np.zeros((1, 2)), np.zeros((1, 2)),
+                             np.array([0.3]), np.array([[0.3, 0.3]]), np.zeros(1))  # ahead: the cone binds
+        share = rng.uniform(0.0, 1.0)
+        u_ref = np.array([-share * a0, rng.choice([-1.0, 1.0]) * (1.0 - share) * a1]) * (1.0 + rng.choice(
+            [-3e-9, -1e-9, -5e-10, 0.0, 5e-10, 1e-9, 3e-9]))
+        sensed = np.ones(1, dtype=bool)
+        fast = layer._scalar(model, None, obs, sensed, x, u_ref, 0.0)
+        ref = python._scalar(model, model.kinematics(x), obs, sensed, x, u_ref, 0.0)
+        assert fast.limits_hold == ref.limits_hold and np.array_equal(fast.res.u, ref.res.u)
+        if ref.res.active and fast.res.status != Status.EVASION:
+            residual = (lg @ np.clip(u_ref, model.u_min, model.u_max) + b).min()
+            seen["just below, holding" if -1e-9 <= residual < 0.0 and ref.limits_hold else
+                 "below -1e-9, not holding" if residual < -1e-9 and not ref.limits_hold else "other"] += 1
+    assert seen["just below, holding"] > 10 and seen["below -1e-9, not holding"] > 10, seen
+
+
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_runs_with_the_compiled_decide_give_the_python_steps_traces(robot, monkeypatch):
     """Generated family scenes (every twelfth, both backups) on the kinematic plant: the trace with
