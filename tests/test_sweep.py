@@ -107,9 +107,16 @@ def _start_cluster(tmp_path):
     return addr, [worker, sched]
 
 
-def _stop(procs):
-    for p in procs:
-        p.terminate()
+def _stop(addr, procs):
+    """Shut the cluster down through its scheduler (2-3 s; SIGTERM to the nanny takes 8), else terminate it."""
+    from distributed import Client
+
+    try:
+        with Client(addr, timeout=5) as c:
+            c.shutdown()
+    except Exception:
+        for p in procs:
+            p.terminate()
     for p in procs:
         try:
             p.wait(timeout=20)
@@ -134,7 +141,7 @@ def test_identical_runs_csv_on_one_worker_local_pool_and_dask_scheduler(one_work
     try:
         assert main(["sweep", str(spec), "--scheduler", addr, "--out", str(tmp_path / "dask"), "--no-progress"]) == 0
     finally:
-        _stop(procs)
+        _stop(addr, procs)
     ref = (one / "small_mc" / "runs.csv").read_bytes()
     assert len(_rows(one / "small_mc")) == 16
     assert (tmp_path / "two" / "small_mc" / "runs.csv").read_bytes() == ref
@@ -164,7 +171,7 @@ def test_a_killed_worker_loses_no_other_run(tmp_path):
         t.join(timeout=300)
         assert done.get("rc") == 0
     finally:
-        _stop(procs)
+        _stop(addr, procs)
     rows = _rows(tmp_path / "killed" / "small_mc")
     assert len(rows) == 24
     ok = [r for r in rows if r["status"] == "ok"]
