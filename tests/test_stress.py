@@ -8,7 +8,7 @@ import pytest
 
 from c3bf_mj.errors import ScenarioError
 from c3bf_mj.stress import Job, execute, load_stress, write_robustness_md
-from conftest import ROOT
+from conftest import ROOT, shared_runs
 
 STRESS = sorted((ROOT / "scenarios" / "stress").glob("*.yaml"))
 
@@ -48,9 +48,11 @@ def test_runs_share_their_scene_across_levels_and_policies(tmp_path):
     assert s.scenario(Job("point_mass", 0, "fixed", 1))[0] == "point_mass_turning"
 
 
+@pytest.mark.xdist_group("stress_runs")  # with the resume test: the same runs, simulated once (``shared_runs``)
 def test_a_tiny_stress_run_writes_rows_and_the_report(tmp_path):
     s = load_stress(_spec(tmp_path, GOOD))
-    path = execute(s, tmp_path / "out", workers=1, progress=False)
+    with shared_runs():
+        path = execute(s, tmp_path / "out", workers=1, progress=False)
     rows = list(csv.DictReader(path.open()))
     assert len(rows) == 2 * 2 * 2 and all(r["status"] == "ok" for r in rows)
     md = write_robustness_md(tmp_path / "out").read_text()
@@ -113,9 +115,17 @@ def test_an_uncertainty_margin_that_cannot_grow_reuses_the_fixed_run_and_that_ru
     assert note in md and md.index(note) < md.index("| robot | level |"), "the note comes before its table"
 
 
+@pytest.mark.xdist_group("stress_runs")
 def test_an_interrupted_stress_run_resumes_and_gives_the_rows_of_an_uninterrupted_one(tmp_path, monkeypatch):
     """Each row reaches ``<name>.partial.csv`` as its run ends; the next execute makes only the
-    missing runs, and the CSV equals a run made in one go. Another spec discards the checkpoint."""
+    missing runs, and the CSV equals a run made in one go. Another spec discards the checkpoint.
+    (What is checked is which runs are made: a run is a function of its scenario, so each scene
+    is simulated once, ``shared_runs``.)"""
+    with shared_runs():
+        _interrupted_stress_run_resumes(tmp_path, monkeypatch)
+
+
+def _interrupted_stress_run_resumes(tmp_path, monkeypatch):
     import c3bf_mj.stress as stress_mod
 
     s = load_stress(_spec(tmp_path, GOOD))
