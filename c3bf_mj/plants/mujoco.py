@@ -95,6 +95,8 @@ class MujocoPlant(Plant):
             else:
                 self._varying.append(i)
         self._varying_mocap = self.mocap[np.array(self._varying, dtype=int)]
+        #: m/s, the fastest constant-velocity obstacle (-inf: none); the waypoint ones are read at each t
+        self._linear_speed = max((math.hypot(vx, vy) for *_, vx, vy in self._linear), default=-math.inf)
         self._linear_rows = np.array(self._linear, dtype=float).reshape(-1, 5)  # for mujoco_kernel.steps
         # bounding spheres for the clearance: pairs whose spheres are farther apart than the
         # best distance found so far cannot be nearer (MuJoCo's own broad phase uses the same bound);
@@ -224,8 +226,12 @@ class MujocoPlant(Plant):
         s = self.d.sensordata.tolist()
         a, b = self._vel_adr, self._gyro_adr
         reach = math.hypot(*s[a:a + 3]) + math.hypot(*s[b:b + 3]) * self._reach
-        if self._moving.size:
-            reach += max(math.hypot(*v) for v in self.field.states(t).cd[self._moving].tolist())
+        if self._moving.size:  # the fastest moving obstacle: c' is constant but for the waypoint ones
+            fastest = self._linear_speed
+            if self._varying:
+                cd = self.field.states(t).cd
+                fastest = max(fastest, *(math.hypot(*cd[i].tolist()) for i in self._varying))
+            reach += fastest
         return nearest < CONTACT_WATCH + 2.0 * reach * self.substeps * self.h
 
     def state(self):
