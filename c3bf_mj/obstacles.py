@@ -244,7 +244,8 @@ class ObstacleField:
         for hit in (self._cache, self._prev):
             if hit is not None and (hit[0] == t or self._still):
                 return hit[1]
-        c = self._c0 + self._v * t
+        c = self._v * t
+        c += self._c0  # = c0 + v t (one array fewer)
         if self._other:
             cd, cdd = self._v.copy(), np.zeros_like(self._v)
             for i in self._other:

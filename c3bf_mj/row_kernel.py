@@ -46,7 +46,8 @@ def layer_args(layer) -> tuple | None:
     float path of one tick: x (n,) the estimate, u_ref = (r0, r1), obstacles c, cd, cdd (k, 2), bounding
     radii rad (k,), sensed (k,) bool. With sense_r >= 0 (m) it first writes sensed itself, as
     ``SafetyLayer._sense``: within sense_r of the reference point, and ``known`` (k,) bool. It writes
-    pv (6,): the reference point (2,) m, its velocity (2,) m/s and clip(u_ref) to the box (2,); v_rel (k, 2),
+    pv (7,): the reference point (2,) m, its velocity (2,) m/s, clip(u_ref) to the box (2,) and 1.0 where a
+    sensed obstacle has h < 0 (the guard wakes), else 0.0; v_rel (k, 2),
     each c' less that velocity; h (k,), Lg h (k, 2), its norm (k,), inside (k,) bool (and sensed), the row
     offsets (k,), NaN where not sensed, and every row of the tick into rows (7, R) (see ``_row``;
     the fixed rows' places left to the caller), and returns the verdict. Only the verdict is returned:
@@ -136,6 +137,7 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset,
     a1, b1, c1, d1 = _dot(Jp0, g1), _dot(Jp1, g1), _dot(Jv0, g1), _dot(Jv1, g1)
     cone_in = np.zeros(k, dtype=np.bool_)
     lf = np.empty(k)
+    engaged = False
     for i in range(k):
         hi, lfi, dp0, dp1, dv0, dv1, ins = _cone(px, py, vx, vy, pf0, pf1, vf0, vf1, c[i, 0], c[i, 1], cd[i, 0],
                                                  cd[i, 1], cdd[i, 0], cdd[i, 1], rad[i] + rr + mg, ie2, ve2)
@@ -144,6 +146,8 @@ def _screen(kin, x, r0, r1, c, cd, cdd, rad, sensed, h, lg, lgn, inside, offset,
         lg[i, 1] = _cone_lg(dp0, dp1, dv0, dv1, a1, b1, c1, d1)
         lgn[i] = hypot(lg[i, 0], lg[i, 1])  # |Lg h|, CPython's math.hypot
         inside[i] = ins and sensed[i]
+        engaged = engaged or (sensed[i] and hi < 0.0)
+    pv[6] = 1.0 if engaged else 0.0
     if not filtered:
         return UNFILTERED
     # the residuals of SafetyFilter.holds_at_clip at clip(u_ref), in the rows' order: speed limits
@@ -344,7 +348,7 @@ def warm() -> None:
             screen, args = layer._screen
             screen(np.zeros(model.n), 0.0, 0.0, obs.c, obs.cd, obs.cdd, obs.radius, np.ones(1, dtype=bool),
                    np.empty(1), np.empty((1, 2)), np.empty(1), np.empty(1, dtype=bool), np.empty(1),
-                   np.empty((7, layer.qp.max_rows)), -1.0, np.ones(1, dtype=bool), np.empty(6), np.empty((1, 2)),
+                   np.empty((7, layer.qp.max_rows)), -1.0, np.ones(1, dtype=bool), np.empty(7), np.empty((1, 2)),
                    *args)
     from c3bf_mj.qp2 import box_rows
 

@@ -127,6 +127,7 @@ class _Sensed(NamedTuple):
     kin: object  # model.kinematics(x_hat) on the Python float path, else None
     apex: np.ndarray  # (2,) m, the reference point of x_hat
     v_rel: np.ndarray  # (k, 2) m/s, each measured c' less the reference point's velocity
+    engaged: bool | None = None  # a sensed obstacle has h < 0 (the screen's answer; None: not asked)
 
 
 class _Decision(NamedTuple):
@@ -199,7 +200,7 @@ class SafetyLayer:
             else:
                 d = self._array(self.model, s.obs, s.sensed, x_hat, u_ref, t)
         if self.evade is not None and self.k and d.res.status != Status.EVASION:  # moving obstacles: a verified way out
-            if d.res.status.infeasible or _engages(d.h, s.sensed):
+            if d.res.status.infeasible or (s.engaged if s.engaged is not None else _engages(d.h, s.sensed)):
                 engaged = np.full(self.k, True) if d.res.status.infeasible else np.asarray(d.h) < 0.0
                 move = self.evade.guard(x_hat, t, d.res.u, s.obs, s.sensed, engaged)
                 if move is not None:
@@ -255,10 +256,10 @@ class SafetyLayer:
         perceive = self.perceive
         obs = perceive(t)
         k = obs.count
-        sensed, pv, v_rel = np.empty(k, dtype=bool), np.empty(6), np.empty((k, 2))
+        sensed, pv, v_rel = np.empty(k, dtype=bool), np.empty(7), np.empty((k, 2))
         d = self._screened(self.model, obs, sensed, x_hat, u_ref, t, (pv, v_rel))
         sigma = perceive.sigma.copy() if perceive.tracking else perceive.sigma
-        return _Sensed(obs, obs, sensed, sigma, None, pv[:2], v_rel), d
+        return _Sensed(obs, obs, sensed, sigma, None, pv[:2], v_rel, pv[6] == 1.0), d
 
     def _radii(self, obs: ObstacleStates) -> np.ndarray:
         """Each cone's radius (k,) m (NaN without a cone); constant without a margin policy."""
@@ -309,21 +310,21 @@ class SafetyLayer:
 
     def _screened(self, model, obs, sensed, x_hat, u_ref, t, sense=None) -> _Decision:
         """``_scalar`` through the compiled ``row_kernel.screen``: the same numbers. ``sense``: None, or
-        (pv (6,), v_rel (k, 2)) for the kernel to sense into ``sensed`` (k,) and write those too."""
+        (pv (7,), v_rel (k, 2)) for the kernel to sense into ``sensed`` (k,) and write those too."""
         screen, args = self._screen
         k = obs.count
         h, lg, lg_norm, inside, row_offset = np.empty(k), np.empty((k, 2)), np.empty(k), np.empty(k, dtype=bool), np.empty(k)
         rows = np.empty((7, self.qp.max_rows))
-        pv, v_rel = (np.empty(6), np.empty((k, 2))) if sense is None else sense
+        pv, v_rel = (np.empty(7), np.empty((k, 2))) if sense is None else sense
         verdict = screen(x_hat, float(u_ref[0]), float(u_ref[1]), obs.c, obs.cd, obs.cdd, obs.radius, sensed,
                          h, lg, lg_norm, inside, row_offset, rows, -1.0 if sense is None else self.radius,
                          self.perceive.known, pv, v_rel, *args)  # lg_norm: CPython's hypot, as ``_scalar``
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
-        if verdict == _row_kernel.HOLDS:  # clip(u_ref) = pv[4:]: SafetyFilter.clip's floats
+        if verdict == _row_kernel.HOLDS:  # clip(u_ref) = pv[4:6]: SafetyFilter.clip's floats
             if self.evade is not None:
                 self.evade.reset()
-            return self._untouched(pv[4:], h, lg_norm, inside, row_offset)
+            return self._untouched(pv[4:6], h, lg_norm, inside, row_offset)
         near = int(np.count_nonzero(sensed))
         level = self._complete(rows, near)
         start = self._head_levels.size

@@ -123,7 +123,7 @@ class _Given:
     tracking = False
 
     def __init__(self, obs):
-        self.obs, self.sigma = obs, np.zeros(obs.count)
+        self.obs, self.sigma, self.known = obs, np.zeros(obs.count), np.ones(obs.count, dtype=bool)
 
     def __call__(self, t):
         return self.obs
@@ -131,7 +131,8 @@ class _Given:
 
 def test_many_obstacle_sensing_on_arrays_equals_the_float_loop(monkeypatch):
     """Past ``CollisionCone.MANY`` obstacles the sensing mask is computed on arrays: the same mask,
-    with obstacles on the sensing circle to rounding."""
+    with obstacles on the sensing circle to rounding; ``row_kernel.screen``'s sensing (the layer's
+    default path) gives that mask too, and ``_sense``'s apex and v_rel."""
     layer = _layer("diff_drive_4x4", "c3bf", "braking", 40)
     rng = np.random.default_rng(4)
     edge = 0
@@ -141,15 +142,46 @@ def test_many_obstacle_sensing_on_arrays_equals_the_float_loop(monkeypatch):
         ang = rng.uniform(0.0, 2.0 * np.pi, 40)
         dist = np.where(rng.random(40) < 0.3, layer.radius, rng.uniform(0.0, 2.0 * layer.radius, 40))
         c = p + dist[:, None] * np.c_[np.cos(ang), np.sin(ang)]
-        obs = ObstacleStates(c, np.zeros((40, 2)), np.zeros((40, 2)), np.full(40, 0.2))
+        obs = ObstacleStates(c, np.zeros((40, 2)), np.zeros((40, 2)), np.full(40, 0.2), np.full((40, 2), 0.2), np.zeros(40))
         layer.perceive = _Given(obs)
-        fast = layer._sense(0.0, x).sensed
+        ref = layer._sense(0.0, x)
         monkeypatch.setattr(CollisionCone, "MANY", 10**9)
         loop = layer._sense(0.0, x).sensed
         monkeypatch.undo()
-        np.testing.assert_array_equal(fast, loop)
+        np.testing.assert_array_equal(ref.sensed, loop)
+        fused = layer._sensed_and_screened(0.0, x, np.zeros(2))[0]
+        for name in ("sensed", "apex", "v_rel"):
+            np.testing.assert_array_equal(getattr(fused, name), getattr(ref, name), err_msg=name)
         edge += int(np.sum(np.abs(np.hypot(*(c - p).T) - layer.radius) < 1e-12))
     assert edge > 100  # obstacles right on the circle, where a different rounding would show
+
+
+@pytest.mark.parametrize("path", scenario_params())
+def test_whole_runs_with_the_compiled_layer_give_the_python_layers_trace(path, monkeypatch):
+    """Every shipped scenario on the kinematic plant: with ``row_kernel`` (sensing, rows, the guard's
+    wake-up, the active tick) the trace equals, bit for bit, the trace of the layer's Python float path,
+    and the guard is asked on the same ticks (on ``unicycle_overtaking`` on some)."""
+    import c3bf_mj.evasion as evasion
+    import c3bf_mj.safety_layer as safety_layer
+
+    scn = load_scenario(path).with_overrides(plant="kinematic")
+    guard, asked = evasion.Evasion.guard, []
+
+    def counted(self, x_hat, t, *args):
+        asked.append(t)
+        return guard(self, x_hat, t, *args)
+
+    monkeypatch.setattr(evasion.Evasion, "guard", counted)
+    fast = run(scn)
+    fast_asked, asked[:] = list(asked), []
+    monkeypatch.setattr(safety_layer, "COMPILED", False)
+    slow = run(scn)
+    assert fast_asked == asked
+    for f in fields(fast.trace):
+        if f.name != "filter_us":
+            assert getattr(fast.trace, f.name).tobytes() == getattr(slow.trace, f.name).tobytes(), f.name
+    if path.stem == "unicycle_overtaking":
+        assert len(asked) > 100, len(asked)
 
 
 def _layer(robot, filter_type, backup, k):
