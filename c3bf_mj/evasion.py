@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from c3bf_mj.barriers import ObstacleStates
+from c3bf_mj.barriers import CollisionCone, ObstacleStates
 from c3bf_mj.dynamics import ControlModel
 from c3bf_mj.manoeuvres import NAMES, REST, clear_until, footprint_clearance, manoeuvre_input, stays_clear
 from c3bf_mj.obstacles import ConstantVelocity, Obstacle, ObstacleField
@@ -218,7 +218,7 @@ class Evasion:
 
 def _moving_engaged(sensed: np.ndarray, engaged: np.ndarray, cd: np.ndarray) -> bool:
     """Whether an obstacle is sensed, engaged and moving (|c'| > 0); sensed, engaged (k,) bool, cd (k, 2) m/s."""
-    if sensed.size > 16:  # (CollisionCone.MANY: elementwise in numpy, the same answer)
+    if sensed.size > CollisionCone.MANY:  # elementwise in numpy: the same answer
         return bool((sensed & engaged & (np.hypot(cd[:, 0], cd[:, 1]) > 0.0)).any())
     return any(s and e and math.hypot(cx, cy) > 0.0 for s, e, (cx, cy) in zip(sensed.tolist(), engaged.tolist(), cd.tolist()))
 

@@ -305,7 +305,7 @@ class SafetyLayer:
                 for j, b in zip(index, offsets[start:start + len(index)]):
                     per_obstacle[j] = b
                 row_offset = np.array(per_obstacle)
-            return self._held(u_ref, h, lg_norm, inside, row_offset)
+            return self._held(qp.clip(u_ref), h, lg_norm, inside, row_offset)
         return self._decide(model, x_hat, u_ref, t, obs, sensed, h, lg_norm, inside, Rows.from_scalar(rows, model.m), start)
 
     def _screened(self, model, obs, sensed, x_hat, u_ref, t, sense=None) -> _Decision:
@@ -322,9 +322,7 @@ class SafetyLayer:
         if verdict == _row_kernel.UNFILTERED:
             return self._untouched(model.clip(u_ref), h, lg_norm, inside)
         if verdict == _row_kernel.HOLDS:  # clip(u_ref) = pv[4:6]: SafetyFilter.clip's floats
-            if self.evade is not None:
-                self.evade.reset()
-            return self._untouched(pv[4:6], h, lg_norm, inside, row_offset)
+            return self._held(pv[4:6], h, lg_norm, inside, row_offset)
         near = int(np.count_nonzero(sensed))
         level = self._complete(rows, near)
         start = self._head_levels.size
@@ -370,11 +368,11 @@ class SafetyLayer:
         out.__dict__["offset"] = offset  # lf + gamma h, as ``Rows.offset`` computes it
         return out
 
-    def _held(self, u_ref, h, lg_norm, inside, row_offset) -> _Decision:
-        """Every row holds at clip(u_ref) by more than 1e-9: the QP does not act (and the evasion rests)."""
+    def _held(self, u, h, lg_norm, inside, row_offset) -> _Decision:
+        """Every row holds at u = clip(u_ref) (m,) by more than 1e-9: the QP does not act (and the evasion rests)."""
         if self.evade is not None:
             self.evade.reset()
-        return self._untouched(self.qp.clip(u_ref), h, lg_norm, inside, row_offset)
+        return self._untouched(u, h, lg_norm, inside, row_offset)
 
     def _untouched(self, u, h, lg_norm, inside, row_offset=None) -> _Decision:
         """The decision of a tick where the QP did not act: u (m,) = clip(u_ref); no row active."""
