@@ -2,7 +2,7 @@
 
 ``SafetyLayer(scn, spec, model, field)`` is built once per run; ``tick(t, x, x_hat, u_ref)``
 returns a :class:`TickRecord`, everything the layer saw and decided at that tick. The trace
-stores the records (``Trace.store``) and the summary, the recording, the figures and Table I
+stores the records (``Trace.store_rows``) and the summary, the recording, the figures and Table I
 read them from there. Filter ``none`` is a pass-through (u* = clip(u_ref)) that still records
 what the C3BF would have seen.
 

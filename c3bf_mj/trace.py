@@ -2,7 +2,7 @@
 
 T = ticks + 1 instants (the state after the last tick is kept), k obstacles,
 n states, m inputs. Control columns have ``ticks`` rows: the safety layer's
-:class:`~c3bf_mj.safety_layer.TickRecord` of each tick, column-wise (``store``).
+:class:`~c3bf_mj.safety_layer.TickRecord` of each tick, column-wise (``store_rows``).
 """
 
 from __future__ import annotations
@@ -85,14 +85,10 @@ class Trace:
             v_rel=np.zeros((ticks, k, 2)),
         )
 
-    def store(self, i: int, rec) -> None:
-        """Tick i's columns from its :class:`~c3bf_mj.safety_layer.TickRecord` (t and x are the
-        instant's, written when the plant is measured)."""
-        self.store_rows(i, [rec])
-
     def store_rows(self, start: int, recs: list) -> None:
-        """Ticks start, start + 1, ... from their TickRecords, column by column (one numpy call a
-        column for the lot: the loop keeps a chunk's records and stores them before the sink reads)."""
+        """Ticks start, start + 1, ... from their records (:class:`~c3bf_mj.safety_layer.TickRecord`), column by
+        column (one numpy call a column for the lot: the loop keeps a chunk's records and stores them
+        before the sink reads); t and x are the instants', written when the plant is measured."""
         if not recs:
             return
         stop = start + len(recs)
