@@ -13,11 +13,10 @@ from pathlib import Path
 import numpy as np
 
 
-#: the TickRecord fields ``Trace.store_rows`` writes: the first _OBSTACLE_FREE have no obstacle axis
-_TICK_COLUMNS = ("x_hat", "u_ref", "u", "active", "status", "slack", "filter_us", "sensed", "apex", "limits_hold",
-                 "h", "h_true", "lg_norm", "inside", "row_offset", "row_active", "cone_r", "v_rel", "obstacle_c_hat",
-                 "obstacle_cd_hat", "obstacle_sigma")
-_OBSTACLE_FREE = 10
+#: the TickRecord fields ``Trace.store_rows`` writes, without an obstacle axis and with one
+_TICK_COLUMNS = ("x_hat", "u_ref", "u", "active", "status", "slack", "filter_us", "sensed", "apex", "limits_hold")
+_OBSTACLE_COLUMNS = ("h", "h_true", "lg_norm", "inside", "row_offset", "row_active", "cone_r", "v_rel",
+                     "obstacle_c_hat", "obstacle_cd_hat", "obstacle_sigma")
 
 
 @dataclass
@@ -93,7 +92,7 @@ class Trace:
             return
         stop = start + len(recs)
         cols = dict(zip(recs[0]._fields, zip(*recs)))
-        for name in _TICK_COLUMNS if self.h.shape[1] else _TICK_COLUMNS[:_OBSTACLE_FREE]:
+        for name in _TICK_COLUMNS + (_OBSTACLE_COLUMNS if self.h.shape[1] else ()):
             getattr(self, name)[start:stop] = cols[name]
 
     def first_contact(self) -> tuple[int, int] | None:

@@ -177,11 +177,16 @@ def test_whole_runs_with_the_compiled_layer_give_the_python_layers_trace(path, m
     monkeypatch.setattr(safety_layer, "COMPILED", False)
     slow = run(scn)
     assert fast_asked == asked
-    for f in fields(fast.trace):
-        if f.name != "filter_us":
-            assert getattr(fast.trace, f.name).tobytes() == getattr(slow.trace, f.name).tobytes(), f.name
+    _assert_same_trace(fast.trace, slow.trace, scn.name)
     if path.stem == "unicycle_overtaking":
         assert len(asked) > 100, len(asked)
+
+
+def _assert_same_trace(a, b, label: str) -> None:
+    """Traces a and b equal in bytes, field for field, but the wall times (filter_us)."""
+    for f in fields(a):
+        if f.name != "filter_us":
+            assert getattr(a, f.name).tobytes() == getattr(b, f.name).tobytes(), (label, f.name)
 
 
 def _layer(robot, filter_type, backup, k):
@@ -270,8 +275,6 @@ def test_decide_reads_a_diamond_row_within_1e_9_of_tight_as_holding():
     in ``row_kernel.decide`` as in ``_decide``: u_ref is drawn on the diamond's edge scaled by 1 + d,
     d within a few 1e-9 either side, on ticks where a cone row binds; limits_hold agrees tick for tick,
     and ticks with a diamond row just below tight (-1e-9 <= residual < 0) holding are among them."""
-    from c3bf_mj import row_kernel
-
     layer, python = _layer("diff_drive_4x4", "c3bf", "braking", 1), _layer("diff_drive_4x4", "c3bf", "braking", 1)
     python._screen = None
     model, rng = layer.model, np.random.default_rng(5)
@@ -315,9 +318,7 @@ def test_runs_with_the_compiled_decide_give_the_python_steps_traces(robot, monke
         fast = run(scn)
         monkeypatch.setattr(row_kernel, "decide", lambda *a: row_kernel.PYTHON)
         slow = run(scn)
-        for f in fields(fast.trace):
-            if f.name != "filter_us":
-                assert getattr(fast.trace, f.name).tobytes() == getattr(slow.trace, f.name).tobytes(), (scn.name, f.name)
+        _assert_same_trace(fast.trace, slow.trace, scn.name)
     asked = sum(s == "evasion asked" for s in settled)
     assert sum(s != "python" for s in settled) > 500 and asked > 5, (asked, collections.Counter(settled))
 
@@ -485,9 +486,7 @@ def test_the_compiled_physics_steps_give_the_python_loops_run(name, filter_type,
     assert scn.ticks // 2 < ticks <= scn.ticks, ticks
     if filter_type == "none":
         assert compiled.summary["contacts"] > 0 and ticks < scn.ticks
-    for f in fields(compiled.trace):
-        if f.name != "filter_us":
-            assert getattr(compiled.trace, f.name).tobytes() == getattr(python.trace, f.name).tobytes(), f.name
+    _assert_same_trace(compiled.trace, python.trace, scn.name)
 
 
 def test_compiled_model_cache_gives_independent_copies():

@@ -97,7 +97,6 @@ def test_an_interrupted_run_is_incomplete():
     assert s["complete"] is False and s["outcome"] == "incomplete"
 
 
-
 @pytest.mark.parametrize("when", ["controller", "sink"])
 def test_a_run_ended_by_an_exception_keeps_every_tick_it_finished(when):
     """The loop stores a chunk's tick records at a time: a run ended mid-chunk (a reference that raises
